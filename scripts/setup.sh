@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Create .venv/ in the repository root and install synthgen with everything it needs.
+# Safe to run again: it only installs what is missing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PYTHON=${PYTHON:-python3.11}
+command -v "$PYTHON" >/dev/null 2>&1 || PYTHON=python3
+if ! "$PYTHON" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
+    echo "synthgen needs Python 3.11 (bpy 5.0.1 is built for it); found $("$PYTHON" --version)" >&2
+    exit 1
+fi
+
+if [ ! -x .venv/bin/python ]; then
+    echo "creating .venv"
+    "$PYTHON" -m venv .venv
+fi
+PIP=(.venv/bin/python -m pip install --quiet --disable-pip-version-check)
+# torch first, pinned to the CPU build, so that nothing later resolves a CUDA build
+if ! .venv/bin/python -c 'import torch' 2>/dev/null; then
+    echo "installing torch (CPU)"
+    "${PIP[@]}" "torch==2.13.0"
+fi
+echo "installing synthgen and its dependencies"
+"${PIP[@]}" -e ".[train,test]"
+.venv/bin/python -c 'import synthgen, bpy, cv2, OpenEXR, torch; print("synthgen", synthgen.__version__, "ready in .venv")'

@@ -1,0 +1,313 @@
+"""The Cycles backend: the only module of synthgen that imports ``bpy``.
+
+Each frame is rendered twice from one Blender scene:
+
+1. RGB: path traced with ``samples`` samples, Blackman-Harris filter,
+   OpenImageDenoise when available, AgX view transform.
+2. Ground truth: one sample per pixel with a 0.01 px box filter, no bounces,
+   writing only the ``Depth`` (planar camera z) and ``Object Index`` passes, so
+   every pixel is the single surface through its centre (no blending).
+
+The scene is built once per sequence; people are animated by rewriting their
+vertex positions (their topology never changes).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+
+import numpy as np
+
+try:
+    import bpy
+    import mathutils
+except ImportError as exc:  # pragma: no cover - exercised only without bpy
+    raise ImportError(f"the cycles backend needs the bpy module (pip install bpy==5.0.1): {exc}") from exc
+
+from ..classes import CLASS_IDS
+from . import RenderResult, RenderSettings
+
+#: Background depth Cycles writes where a ray hits nothing.
+_CYCLES_NO_HIT = 1e9
+
+# Principled BSDF parameters per material name (colour always comes from vertex colours).
+_MATERIAL_PARAMS = {
+    "matte": {"Roughness": 0.8},
+    "glossy": {"Roughness": 0.25},
+    "metal": {"Roughness": 0.35, "Metallic": 0.85},
+    "fabric": {"Roughness": 0.92},
+    "skin": {"Roughness": 0.5},
+    "foliage": {"Roughness": 0.75},
+    "emissive": {"Roughness": 0.5},
+    "ground": {"Roughness": 0.95},
+}
+
+
+def _set_mesh(mesh, vertices: np.ndarray, faces: np.ndarray) -> None:
+    mesh.vertices.add(len(vertices))
+    mesh.vertices.foreach_set("co", np.ascontiguousarray(vertices, dtype=np.float32).ravel())
+    mesh.loops.add(faces.size)
+    mesh.loops.foreach_set("vertex_index", np.ascontiguousarray(faces, dtype=np.int32).ravel())
+    mesh.polygons.add(len(faces))
+    mesh.polygons.foreach_set("loop_start", np.arange(0, faces.size, 3, dtype=np.int32))
+    mesh.polygons.foreach_set("loop_total", np.full(len(faces), 3, dtype=np.int32))
+    mesh.update()
+
+
+def _set_colors(mesh, colors: np.ndarray) -> None:
+    attr = mesh.color_attributes.new("Col", "BYTE_COLOR", "POINT")
+    attr.data.foreach_set("color_srgb", (np.asarray(colors, dtype=np.float32) / 255.0).ravel())
+
+
+class CyclesBackend:
+    """Render scenes with Cycles on the CPU (see the module docstring)."""
+
+    def __init__(self, settings: RenderSettings) -> None:
+        self.settings = settings
+        self.tmp = tempfile.mkdtemp(prefix="synthgen-cycles-")
+        self._person_meshes: dict[int, object] = {}
+        self._index_instance = np.zeros(1, dtype=np.uint16)
+        self._index_semantic = np.zeros(1, dtype=np.uint8)
+
+    # ------------------------------------------------------------------ build
+
+    def build(self, scene, environment, people) -> None:
+        """Build the Blender scene for one sequence (clears any previous one)."""
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        self._person_meshes.clear()
+        s = bpy.context.scene
+        self._configure(s)
+        self._materials = {name: self._material(name, scene.period) for name in _MATERIAL_PARAMS}
+        instance, semantic = [0], [CLASS_IDS["sky"]]
+        for k, part in enumerate(environment.parts):
+            mesh = bpy.data.meshes.new(f"static{k}")
+            _set_mesh(mesh, np.asarray(part.mesh.vertices), np.asarray(part.mesh.faces))
+            _set_colors(mesh, np.asarray(part.mesh.visual.vertex_colors))
+            mesh.materials.append(self._materials.get(part.material, self._materials["matte"]))
+            obj = bpy.data.objects.new(f"static{k}_{part.semantic}", mesh)
+            obj.pass_index = len(instance)
+            s.collection.objects.link(obj)
+            instance.append(0)
+            semantic.append(CLASS_IDS[part.semantic])
+        for person in people:
+            mesh = bpy.data.meshes.new(f"person{person.id}")
+            _set_mesh(mesh, person.vertices, person.faces)
+            _set_colors(mesh, person.colors)
+            for name in person.materials:
+                mesh.materials.append(self._materials.get(name, self._materials["matte"]))
+            mesh.polygons.foreach_set("material_index", person.face_materials.astype(np.int32))
+            mesh.shade_smooth()
+            obj = bpy.data.objects.new(f"person{person.id}", mesh)
+            obj.pass_index = len(instance)
+            s.collection.objects.link(obj)
+            self._person_meshes[person.id] = mesh
+            instance.append(person.id)
+            semantic.append(CLASS_IDS["person"])
+        self._index_instance = np.asarray(instance, dtype=np.uint16)
+        self._index_semantic = np.asarray(semantic, dtype=np.uint8)
+        self._camera(s, scene.camera)
+        self._world(s, scene)
+        for k, light in enumerate(environment.lights):
+            if light.night_only and scene.sun_elevation > 2.0:
+                continue
+            self._light(s, k, light)
+
+    def _configure(self, s) -> None:
+        s.render.engine = "CYCLES"
+        s.cycles.device = "CPU"
+        s.render.resolution_x = self.settings.width
+        s.render.resolution_y = self.settings.height
+        s.render.resolution_percentage = 100
+        s.render.use_persistent_data = True
+        if self.settings.threads:
+            s.render.threads_mode = "FIXED"
+            s.render.threads = self.settings.threads
+        s.cycles.max_bounces = 4
+        s.cycles.diffuse_bounces = 2
+        s.cycles.glossy_bounces = 2
+        s.cycles.transmission_bounces = 0
+        s.cycles.volume_bounces = 0
+        s.cycles.transparent_max_bounces = 2
+        s.cycles.sample_clamp_indirect = 5.0
+        s.cycles.seed = 0  # fixed noise pattern: identical inputs give identical images
+        s.view_settings.view_transform = "AgX"
+        layer = s.view_layers[0]
+        layer.use_pass_z = True
+        layer.use_pass_object_index = True
+
+    def _material(self, name: str, period: str):
+        mat = bpy.data.materials.new(name)
+        mat.use_nodes = True
+        nodes, links = mat.node_tree.nodes, mat.node_tree.links
+        bsdf = nodes.get("Principled BSDF")
+        color = nodes.new("ShaderNodeVertexColor")
+        color.layer_name = "Col"
+        base = color.outputs["Color"]
+        if name in ("ground", "foliage"):
+            # break up flat vertex colours with fine procedural noise
+            noise = nodes.new("ShaderNodeTexNoise")
+            noise.inputs["Scale"].default_value = 3.0 if name == "ground" else 8.0
+            noise.inputs["Detail"].default_value = 6.0
+            ramp = nodes.new("ShaderNodeMapRange")
+            ramp.inputs["To Min"].default_value = 0.75
+            ramp.inputs["To Max"].default_value = 1.2
+            links.new(noise.outputs["Fac"], ramp.inputs["Value"])
+            mix = nodes.new("ShaderNodeMix")
+            mix.data_type = "RGBA"
+            mix.blend_type = "MULTIPLY"
+            mix.inputs["Factor"].default_value = 1.0
+            links.new(base, mix.inputs[6])
+            links.new(ramp.outputs["Result"], mix.inputs[7])
+            base = mix.outputs[2]
+            bump = nodes.new("ShaderNodeBump")
+            bump.inputs["Strength"].default_value = 0.3
+            fine = nodes.new("ShaderNodeTexNoise")
+            fine.inputs["Scale"].default_value = 60.0
+            links.new(fine.outputs["Fac"], bump.inputs["Height"])
+            links.new(bump.outputs["Normal"], bsdf.inputs["Normal"])
+        links.new(base, bsdf.inputs["Base Color"])
+        for key, value in _MATERIAL_PARAMS[name].items():
+            bsdf.inputs[key].default_value = value
+        if name == "emissive":
+            links.new(color.outputs["Color"], bsdf.inputs["Emission Color"])
+            bsdf.inputs["Emission Strength"].default_value = 6.0 if period != "day" else 1.5
+        return mat
+
+    def _camera(self, s, camera) -> None:
+        data = bpy.data.cameras.new("cctv")
+        data.sensor_fit = "HORIZONTAL"
+        data.angle = np.radians(camera.hfov_deg)
+        data.clip_start = 0.05
+        data.clip_end = 1e5
+        obj = bpy.data.objects.new("cctv", data)
+        s.collection.objects.link(obj)
+        # OpenCV camera axes (x right, y down, z forward) -> Blender's (x right, y up, -z forward)
+        flip = np.diag([1.0, -1.0, -1.0, 1.0])
+        obj.matrix_world = mathutils.Matrix((camera.camera_to_world @ flip).tolist())
+        s.camera = obj
+
+    def _world(self, s, scene) -> None:
+        world = bpy.data.worlds.new("sky")
+        s.world = world
+        world.use_nodes = True
+        nodes, links = world.node_tree.nodes, world.node_tree.links
+        background = nodes.get("Background")
+        elevation = scene.sun_elevation
+        sky = nodes.new("ShaderNodeTexSky")
+        sky.sky_type = "MULTIPLE_SCATTERING"
+        sky.sun_disc = False  # the sun lamp below lights the scene; a disc only adds noise
+        sky.sun_elevation = np.radians(max(elevation, -10.0))
+        # Blender's sky puts the sun at bearing (pi - rotation); ours is a compass bearing
+        sky.sun_rotation = np.pi - np.radians(scene.sun_azimuth)
+        night = nodes.new("ShaderNodeBackground")
+        night.inputs["Color"].default_value = (0.012, 0.018, 0.04, 1.0)   # moonlit / light-polluted sky
+        night.inputs["Strength"].default_value = 1.0
+        add = nodes.new("ShaderNodeAddShader")
+        sky_bg = nodes.new("ShaderNodeBackground")
+        sky_bg.inputs["Strength"].default_value = 0.25
+        links.new(sky.outputs["Color"], sky_bg.inputs["Color"])
+        links.new(sky_bg.outputs["Background"], add.inputs[0])
+        links.new(night.outputs["Background"], add.inputs[1])
+        out = nodes.get("World Output")
+        links.new(add.outputs["Shader"], out.inputs["Surface"])
+        nodes.remove(background)
+        if elevation > -1.0:
+            from ..timeofday import sun_direction_world
+
+            sun = bpy.data.lights.new("sun", "SUN")
+            # irradiance fades in through low elevations (atmospheric extinction)
+            sun.energy = 4.0 * float(np.clip(np.sin(np.radians(elevation + 1.0)) * 2.5, 0.0, 1.0))
+            sun.angle = np.radians(0.53)
+            warm = float(np.clip(1.0 - elevation / 25.0, 0.0, 1.0))
+            sun.color = (1.0, 1.0 - 0.25 * warm, 1.0 - 0.55 * warm)
+            obj = bpy.data.objects.new("sun", sun)
+            direction = sun_direction_world(elevation, scene.sun_azimuth)
+            obj.rotation_euler = mathutils.Vector((-direction).tolist()).to_track_quat("-Z", "Y").to_euler()
+            s.collection.objects.link(obj)
+        # exposure: twilight and night are darker scenes; CCTV auto-exposure brightens them
+        s.view_settings.exposure = 0.0 if elevation > 6 else (1.5 if elevation > -6 else 2.5)
+
+    def _light(self, s, k: int, light) -> None:
+        kind = {"point": "POINT", "spot": "SPOT", "area": "AREA"}.get(light.kind, "POINT")
+        data = bpy.data.lights.new(f"light{k}", kind)
+        data.energy = float(light.power_w)
+        data.color = tuple(float(c) for c in light.color[:3])
+        if kind == "AREA":
+            data.size = float(light.size_m)
+        else:
+            data.shadow_soft_size = float(light.size_m)
+        if kind == "SPOT":
+            data.spot_size = np.radians(light.spot_angle_deg)
+            data.spot_blend = 0.3
+        obj = bpy.data.objects.new(f"light{k}", data)
+        obj.location = tuple(float(x) for x in light.position)
+        direction = np.asarray(light.direction, dtype=float)
+        obj.rotation_euler = mathutils.Vector(direction.tolist()).to_track_quat("-Z", "Y").to_euler()
+        s.collection.objects.link(obj)
+
+    # ------------------------------------------------------------------ render
+
+    def render(self, people) -> RenderResult:
+        """Pose the people (rewriting vertex positions only) and render both passes."""
+        for person in people:
+            mesh = self._person_meshes[person.id]
+            mesh.vertices.foreach_set("co", np.ascontiguousarray(person.vertices, dtype=np.float32).ravel())
+            mesh.update()
+        s = bpy.context.scene
+        rgb = self._render_rgb(s)
+        depth, index = self._render_ground_truth(s)
+        sky = index <= 0
+        depth = np.where(sky | (depth >= _CYCLES_NO_HIT), np.inf, depth).astype(np.float32)
+        index = np.clip(index, 0, len(self._index_instance) - 1)
+        return RenderResult(rgb=rgb, depth=depth, instance=self._index_instance[index],
+                            semantic=self._index_semantic[index])
+
+    def _render_rgb(self, s) -> np.ndarray:
+        import cv2
+
+        s.cycles.samples = self.settings.samples
+        s.cycles.use_adaptive_sampling = self.settings.samples > 8
+        s.cycles.adaptive_threshold = 0.02
+        s.cycles.use_denoising = self.settings.samples > 1
+        s.cycles.denoiser = "OPENIMAGEDENOISE"
+        s.cycles.pixel_filter_type = "BLACKMAN_HARRIS"
+        s.cycles.filter_width = 1.5
+        s.cycles.max_bounces = 4
+        settings = s.render.image_settings
+        settings.media_type = "IMAGE"
+        settings.file_format = "PNG"
+        settings.color_mode = "RGB"
+        settings.color_depth = "8"
+        s.render.filepath = os.path.join(self.tmp, "rgb.png")
+        bpy.ops.render.render(write_still=True)
+        image = cv2.imread(s.render.filepath, cv2.IMREAD_COLOR)
+        return np.ascontiguousarray(image[..., ::-1])
+
+    def _render_ground_truth(self, s) -> tuple[np.ndarray, np.ndarray]:
+        import OpenEXR
+
+        s.cycles.samples = 1
+        s.cycles.use_adaptive_sampling = False
+        s.cycles.use_denoising = False
+        s.cycles.pixel_filter_type = "BOX"
+        s.cycles.filter_width = 0.01   # the sample sits on the pixel centre
+        s.cycles.max_bounces = 0
+        settings = s.render.image_settings
+        settings.media_type = "MULTI_LAYER_IMAGE"
+        settings.color_depth = "32"
+        settings.exr_codec = "ZIP"
+        s.render.filepath = os.path.join(self.tmp, "gt.exr")
+        bpy.ops.render.render(write_still=True)
+        layer = s.view_layers[0].name
+        with OpenEXR.File(s.render.filepath) as f:
+            channels = {name: ch.pixels for part in f.parts for name, ch in part.channels.items()}
+        depth = np.array(channels[f"{layer}.Depth.Z"], dtype=np.float32)
+        index = np.rint(channels[f"{layer}.Object Index.X"]).astype(np.int64)
+        return depth, index
+
+    def close(self) -> None:
+        """Clear Blender's data and remove the temporary folder."""
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        shutil.rmtree(self.tmp, ignore_errors=True)

@@ -1,0 +1,142 @@
+"""The ``synthgen`` command line: thin argument parsing over library functions.
+
+Training commands are dispatched lazily to ``training/`` so that ``synthgen
+render`` never imports torch.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Callable, Sequence
+
+from .config import ConfigError, RenderConfig, parse_resolution
+from .timeofday import Site
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with exit code 2 and a one-line error (its default too, but explicit)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _add_render(sub) -> None:
+    p = sub.add_parser("render", help="render a dataset with Cycles",
+                       description="Render procedural crowd scenes into a synthgen dataset folder.")
+    d = RenderConfig()
+    p.add_argument("--crowd", type=int, default=None, help="people per sequence (default: the preset's, 200)")
+    p.add_argument("--hours", default=d.hours,
+                   help="day, dawn, dusk, night, an hour (20.5, 20:30) or a range (6-9); sampled per sequence")
+    p.add_argument("--scene", default=d.scene, help="preset name in scenes/ or a .toml path")
+    p.add_argument("--sequences", type=int, default=d.sequences, help="number of sequences")
+    p.add_argument("--frames", type=int, default=d.frames, help="frames per sequence")
+    p.add_argument("--fps", type=float, default=d.fps, help="frame rate of sequences")
+    p.add_argument("--resolution", default=f"{d.resolution[0]}x{d.resolution[1]}", help="WIDTHxHEIGHT")
+    p.add_argument("--samples", type=int, default=d.samples, help="Cycles samples per pixel for RGB")
+    p.add_argument("--seed", type=int, default=d.seed, help="dataset seed")
+    p.add_argument("--out", default=d.out, help="output folder")
+    p.add_argument("--roi-max-depth", type=float, default=d.roi_max_depth, help="ROI threshold in metres")
+    p.add_argument("--backend", default=d.backend, help="renderer: cycles")
+    p.add_argument("--latitude", type=float, default=Site.latitude)
+    p.add_argument("--longitude", type=float, default=Site.longitude)
+    p.add_argument("--date", default=Site.date, help="ISO date for the sun position")
+    p.add_argument("--timezone", default=Site.timezone, help="IANA timezone of --hours")
+    p.add_argument("--overwrite", action="store_true", help="replace a different dataset in --out")
+    p.add_argument("--resume", action="store_true", help="finish an interrupted dataset in --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run_render)
+
+
+def _run_render(args: argparse.Namespace) -> int:
+    import datetime as dt
+
+    try:
+        dt.date.fromisoformat(args.date)
+    except ValueError:
+        raise ConfigError(f"--date {args.date!r}: expected YYYY-MM-DD") from None
+    config = RenderConfig(
+        crowd=args.crowd, hours=args.hours, scene=args.scene, sequences=args.sequences, frames=args.frames,
+        fps=args.fps, resolution=parse_resolution(args.resolution), samples=args.samples, seed=args.seed,
+        out=args.out, roi_max_depth=args.roi_max_depth, backend=args.backend,
+        site=Site(args.latitude, args.longitude, args.date, args.timezone),
+        overwrite=args.overwrite, resume=args.resume)
+    _check_timezone(args.timezone)
+    from .pipeline import render_dataset
+
+    summary = render_dataset(config, progress=not args.quiet)
+    print(summary)
+    return 0
+
+
+def _check_timezone(name: str) -> None:
+    from zoneinfo import ZoneInfo, ZoneInfoNotFoundError
+
+    try:
+        ZoneInfo(name)
+    except (ZoneInfoNotFoundError, ValueError):
+        raise ConfigError(f"--timezone {name!r}: unknown IANA timezone") from None
+
+
+def _add_lazy(sub, name: str, help_text: str, module: str, add: str, run: str) -> None:
+    """A subcommand whose arguments and implementation live in an optional module."""
+    p = sub.add_parser(name, help=help_text, add_help=False)
+    p.set_defaults(func=None, lazy=(module, add, run, name, help_text))
+
+
+COMMANDS: list[Callable] = [_add_render]
+LAZY = [
+    ("train", "train the depth cGAN", "training.cli", "add_train_args", "run_train"),
+    ("evaluate", "evaluate a depth checkpoint", "training.cli", "add_evaluate_args", "run_evaluate"),
+    ("predict", "predict depth for images", "training.cli", "add_predict_args", "run_predict"),
+]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="synthgen", description="Synthetic crowd-scene datasets and depth models.")
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"synthgen {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for add in COMMANDS:
+        add(sub)
+    for name, help_text, module, add, run in LAZY:
+        _add_lazy(sub, name, help_text, module, add, run)
+    return parser
+
+
+def _dispatch_lazy(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    import importlib
+
+    module_name, add, run, name, help_text = args.lazy
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise ConfigError(f"'synthgen {name}' needs the training extras ({exc}); "
+                          f"install them with: pip install -e .[train]") from None
+    parser = _Parser(prog=f"synthgen {name}", description=help_text)
+    getattr(module, add)(parser)
+    sub_args = parser.parse_args(list(argv)[list(argv).index(name) + 1:])
+    return int(getattr(module, run)(sub_args) or 0)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args, unknown = parser.parse_known_args(argv)
+    try:
+        if getattr(args, "lazy", None):
+            return _dispatch_lazy(args, argv)
+        if unknown:
+            parser.error(f"unrecognized arguments: {' '.join(unknown)}")
+        return int(args.func(args) or 0)
+    except ConfigError as exc:
+        print(f"synthgen {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted; completed frames are in the manifest (use --resume)", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

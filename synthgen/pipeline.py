@@ -1,0 +1,191 @@
+"""``render_dataset``: from a :class:`RenderConfig` to a dataset folder.
+
+Order of work, so that bad input never writes anything and a crash never
+corrupts what was written:
+
+1. validate the config and the preset, and check the output folder;
+2. write ``dataset.json``;
+3. per sequence: sample the scene, save ``scene.json``, build it in the
+   backend once, then per frame render, write every pass atomically and only
+   then append the frame to ``manifest.jsonl``.
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from . import format as fmt
+from .annotate import frame_metadata, people_annotations
+from .config import ConfigError, RenderConfig
+from .presets import load_preset
+
+
+@dataclass
+class RenderSummary:
+    """What a render did.
+
+    Attributes
+    ----------
+    out : Path
+        Dataset folder.
+    rendered, skipped : int
+        Frames rendered now, and frames already complete (resume).
+    seconds : float
+        Wall time.
+    people_visible : float
+        Mean visible people per rendered frame.
+    """
+
+    out: Path
+    rendered: int
+    skipped: int
+    seconds: float
+    people_visible: float
+
+    def __str__(self) -> str:
+        per = self.seconds / self.rendered if self.rendered else 0.0
+        return (f"rendered {self.rendered} frames ({self.skipped} already done) in {self.seconds:.1f} s "
+                f"({per:.2f} s/frame, {self.people_visible:.1f} visible people/frame) -> {self.out}")
+
+
+def prepare_output(config: RenderConfig, header: dict) -> set[str]:
+    """Check ``config.out`` against an existing dataset; return the frame keys already done.
+
+    Raises :class:`ConfigError` (writing nothing) when the folder holds a
+    different dataset, or unrelated files, and neither ``--overwrite`` nor
+    ``--resume`` allows it.
+    """
+    out = Path(config.out)
+    existing = out / fmt.DATASET_FILE
+    if not out.exists() or not any(out.iterdir()):
+        return set()
+    if config.overwrite:
+        return set()
+    if not existing.exists():
+        raise ConfigError(f"--out {out}: folder is not empty and holds no synthgen dataset "
+                          f"(use --overwrite to write into it anyway)")
+    try:
+        old = fmt.read_header(out)
+    except fmt.FormatError as exc:
+        raise ConfigError(f"--out {out}: {exc} (use --overwrite to replace it)") from None
+    if old.get("config") != header["config"] or old.get("format_version") != header["format_version"]:
+        if config.resume:
+            raise ConfigError(f"--out {out}: holds a dataset rendered with different settings; "
+                              f"--resume needs the same settings (use --overwrite to replace it)")
+        raise ConfigError(f"--out {out}: already holds a different dataset (use --overwrite or another --out)")
+    return {fmt.frame_key(s, f) for s, f in fmt.iter_frame_keys(out)}
+
+
+def _clear_dataset(out: Path) -> None:
+    """Remove synthgen's own files from ``out`` (for ``--overwrite``)."""
+    shutil.rmtree(out / "sequences", ignore_errors=True)
+    for name in (fmt.MANIFEST_FILE, fmt.DATASET_FILE):
+        (out / name).unlink(missing_ok=True)
+
+
+def render_dataset(config: RenderConfig, progress: bool = True,
+                   on_frame: Callable[[int, int], None] | None = None) -> RenderSummary:
+    """Render the dataset described by ``config`` (see the module docstring).
+
+    Parameters
+    ----------
+    progress : bool
+        Show a tqdm progress bar with an ETA on stderr.
+    on_frame : callable, optional
+        Called as ``on_frame(sequence, frame)`` after each frame is complete.
+    """
+    from .backends import BackendError, RenderSettings, get_backend
+    from .scene import build_environment, person_geometry, sample_scene, sequence_seed
+
+    config.validate()
+    preset = load_preset(config.scene)
+    crowd = int(config.crowd if config.crowd is not None else preset.get("crowd", {}).get("default", 200))
+    hours = config.hour_range()
+    resolved = config.to_dict()
+    resolved["crowd"] = crowd
+    resolved["scene"] = preset["name"]
+    header = fmt.dataset_header(resolved, config.roi_max_depth)
+    done = prepare_output(config, header)
+    try:
+        backend_cls = get_backend(config.backend)
+    except BackendError as exc:
+        raise ConfigError(str(exc)) from None
+
+    out = Path(config.out)
+    if config.overwrite and out.exists():
+        _clear_dataset(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if not (out / fmt.DATASET_FILE).exists():
+        fmt.write_json(out / fmt.DATASET_FILE, header)
+
+    total = config.sequences * config.frames
+    bar = _progress(total, progress)
+    bar.update(len(done))
+    width, height = config.resolution
+    backend = backend_cls(RenderSettings(width, height, config.samples))
+    rendered, visible_sum, start = 0, 0, time.perf_counter()
+    try:
+        for seq in range(config.sequences):
+            keys = [fmt.frame_key(seq, f) for f in range(config.frames)]
+            if all(k in done for k in keys):
+                continue
+            seed = sequence_seed(config.seed, seq)
+            scene = sample_scene(preset, seed=seed, crowd=crowd, hours=hours, width=width, height=height,
+                                 frames=config.frames, fps=config.fps, site=config.site)
+            fmt.write_json(fmt.sequence_dir(out, seq) / fmt.SCENE_FILE, scene.to_dict())
+            environment = build_environment(scene.preset, seed)
+            bar.set_postfix_str(f"seq {seq}: building {len(scene.people)} people")
+            geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[0])]
+            backend.build(scene, environment, geometry)
+            for f in range(config.frames):
+                if keys[f] in done:
+                    continue
+                if f > 0:
+                    geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])]
+                bar.set_postfix_str(f"seq {seq} frame {f}")
+                result = backend.render(geometry)
+                visible = write_frame(out, scene, seq, f, result, config.roi_max_depth)
+                visible_sum += visible
+                rendered += 1
+                bar.update(1)
+                if on_frame is not None:
+                    on_frame(seq, f)
+    finally:
+        bar.close()
+        backend.close()
+    return RenderSummary(out, rendered, len(done), time.perf_counter() - start,
+                         visible_sum / rendered if rendered else 0.0)
+
+
+def write_frame(out: Path, scene, seq: int, frame: int, result, roi_max_depth: float) -> int:
+    """Write all passes of one frame atomically, then append it to the manifest.
+
+    Returns the number of visible people.
+    """
+    people = people_annotations(scene, frame, result.instance)
+    meta = frame_metadata(scene, seq, frame, people)
+    fmt.write_png(fmt.pass_path(out, seq, frame, "rgb"), result.rgb)
+    fmt.write_depth_exr(fmt.pass_path(out, seq, frame, "depth"), result.depth)
+    fmt.write_png(fmt.pass_path(out, seq, frame, "instance"), result.instance.astype(np.uint16))
+    fmt.write_png(fmt.pass_path(out, seq, frame, "semantic"), result.semantic.astype(np.uint8))
+    fmt.write_png(fmt.pass_path(out, seq, frame, "sky"), fmt.sky_mask(result.depth))
+    fmt.write_png(fmt.pass_path(out, seq, frame, "roi"), fmt.roi_mask(result.depth, roi_max_depth))
+    fmt.write_json(fmt.pass_path(out, seq, frame, "meta"), meta)
+    visible = sum(1 for p in people if p["bbox"] is not None)
+    fmt.append_manifest(out, {"sequence": seq, "frame": frame, "time_of_day": round(scene.hour, 4),
+                              "period": scene.period, "people": len(people), "visible_people": visible})
+    return visible
+
+
+def _progress(total: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="frame", disable=not enabled, file=sys.stderr, dynamic_ncols=True,
+                desc="rendering", smoothing=0.1)
