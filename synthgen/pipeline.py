@@ -102,7 +102,8 @@ def render_dataset(config: RenderConfig, progress: bool = True,
         Called as ``on_frame(sequence, frame)`` after each frame is complete.
     """
     from .backends import BackendError, RenderSettings, get_backend
-    from .scene import build_environment, person_geometry, sample_scene, sequence_seed
+    from .crowd import PlacementError
+    from .scene import person_geometry, sample_scene, sequence_seed
 
     config.validate()
     preset = load_preset(config.scene)
@@ -117,6 +118,20 @@ def render_dataset(config: RenderConfig, progress: bool = True,
         backend_cls = get_backend(config.backend)
     except BackendError as exc:
         raise ConfigError(str(exc)) from None
+    width, height = config.resolution
+
+    def make_scene(seq: int):
+        try:
+            return sample_scene(preset, seed=sequence_seed(config.seed, seq), crowd=crowd, hours=hours,
+                                width=width, height=height, frames=config.frames, fps=config.fps,
+                                site=config.site)
+        except PlacementError as exc:
+            raise ConfigError(f"--crowd {crowd}: {exc} in preset {preset['name']}") from None
+
+    # sample the first scene before writing anything: a crowd that cannot fit fails here
+    first_todo = next((s for s in range(config.sequences)
+                       if any(fmt.frame_key(s, f) not in done for f in range(config.frames))), None)
+    pending = {first_todo: make_scene(first_todo)} if first_todo is not None else {}
 
     out = Path(config.out)
     if config.overwrite and out.exists():
@@ -128,7 +143,6 @@ def render_dataset(config: RenderConfig, progress: bool = True,
     total = config.sequences * config.frames
     bar = _progress(total, progress)
     bar.update(len(done))
-    width, height = config.resolution
     backend = backend_cls(RenderSettings(width, height, config.samples))
     rendered, visible_sum, start = 0, 0, time.perf_counter()
     try:
@@ -136,11 +150,9 @@ def render_dataset(config: RenderConfig, progress: bool = True,
             keys = [fmt.frame_key(seq, f) for f in range(config.frames)]
             if all(k in done for k in keys):
                 continue
-            seed = sequence_seed(config.seed, seq)
-            scene = sample_scene(preset, seed=seed, crowd=crowd, hours=hours, width=width, height=height,
-                                 frames=config.frames, fps=config.fps, site=config.site)
+            scene = pending.pop(seq) if seq in pending else make_scene(seq)
             fmt.write_json(fmt.sequence_dir(out, seq) / fmt.SCENE_FILE, scene.to_dict())
-            environment = build_environment(scene.preset, seed)
+            environment = scene.geometry()
             bar.set_postfix_str(f"seq {seq}: building {len(scene.people)} people")
             geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[0])]
             backend.build(scene, environment, geometry)

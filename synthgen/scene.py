@@ -123,6 +123,14 @@ class Scene:
     people: list[Person]
     frames: list[list[PersonState]]
     fps: float = 10.0
+    #: Built geometry, cached by :func:`sample_scene` (not serialised; rebuilt from ``preset`` and ``seed``).
+    environment: "Environment | None" = field(default=None, repr=False, compare=False)
+
+    def geometry(self) -> "Environment":
+        """The static environment geometry (built on first use)."""
+        if self.environment is None:
+            self.environment = build_environment(self.preset, self.seed)
+        return self.environment
 
     @property
     def period(self) -> str:
@@ -231,9 +239,39 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
         if slot.group == "queue" and pose.kind == "arms_raised":
             pose = humans.Pose("stand")
         states.append(PersonState(slot.position, slot.heading, pose))
+    if frames == 1:
+        tracks = [states]
+    else:
+        tracks = animate(people, states, radii, preset, free, frames, fps, np.random.default_rng([seed, 4]))
     return Scene(preset=preset, seed=seed, camera=camera, hour=hour, sun_elevation=elevation,
-                 sun_azimuth=azimuth, site=site, people=people,
-                 frames=[[copy.deepcopy(s) for s in states] for _ in range(frames)], fps=fps)
+                 sun_azimuth=azimuth, site=site, people=people, frames=tracks, fps=fps, environment=environment)
+
+
+def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, preset: dict, free: FreeSpace,
+            frames: int, fps: float, rng: np.random.Generator) -> list[list[PersonState]]:
+    """Walk the crowd for ``frames`` frames with :func:`synthgen.motion.simulate`.
+
+    Moving people get a walk pose whose gait phase follows the distance walked
+    and whose stride grows with speed; people who stand keep their pose.
+    """
+    from .motion import simulate
+
+    track = simulate(np.array([s.position for s in start]), np.array([s.heading for s in start]),
+                     radii, np.array([p.appearance.height for p in people]), [p.group for p in people],
+                     preset.get("goals", []), free, frames, fps, rng)
+    out = []
+    for f in range(frames):
+        states = []
+        for i, s0 in enumerate(start):
+            speed = float(track.speeds_smooth[f, i])
+            if speed > 0.2:
+                pose = humans.Pose("walk", phase=float(track.phases[f, i]), stride=float(np.clip(speed / 1.3, 0.3, 1.0)))
+            else:
+                pose = s0.pose if s0.pose.kind != "walk" else humans.Pose("stand")
+            states.append(PersonState(track.positions[f, i].copy(), float(track.headings[f, i]), pose,
+                                      track.velocities[f, i].copy()))
+        out.append(states)
+    return out
 
 
 # --------------------------------------------------------------------------- geometry

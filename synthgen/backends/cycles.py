@@ -14,8 +14,10 @@ vertex positions (their topology never changes).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
+import sys
 import tempfile
 
 import numpy as np
@@ -43,6 +45,28 @@ _MATERIAL_PARAMS = {
     "emissive": {"Roughness": 0.5},
     "ground": {"Roughness": 0.95},
 }
+
+
+@contextlib.contextmanager
+def _quiet():
+    """Silence Blender's own prints ("Saved: ...", device probing) at the file-descriptor level,
+    so the progress bar stays readable.  ``SYNTHGEN_BLENDER_LOG=1`` keeps them."""
+    if os.environ.get("SYNTHGEN_BLENDER_LOG"):
+        yield
+        return
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = os.dup(1), os.dup(2)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, devnull):
+            os.close(fd)
 
 
 def _set_mesh(mesh, vertices: np.ndarray, faces: np.ndarray) -> None:
@@ -75,7 +99,8 @@ class CyclesBackend:
 
     def build(self, scene, environment, people) -> None:
         """Build the Blender scene for one sequence (clears any previous one)."""
-        bpy.ops.wm.read_factory_settings(use_empty=True)
+        with _quiet():
+            bpy.ops.wm.read_factory_settings(use_empty=True)
         self._person_meshes.clear()
         s = bpy.context.scene
         self._configure(s)
@@ -113,6 +138,8 @@ class CyclesBackend:
             if light.night_only and scene.sun_elevation > 2.0:
                 continue
             self._light(s, k, light)
+        if scene.sun_elevation < 0.0:
+            self._mast_light(s, scene.camera, scene.sun_elevation)
 
     def _configure(self, s) -> None:
         s.render.engine = "CYCLES"
@@ -202,11 +229,13 @@ class CyclesBackend:
         # Blender's sky puts the sun at bearing (pi - rotation); ours is a compass bearing
         sky.sun_rotation = np.pi - np.radians(scene.sun_azimuth)
         night = nodes.new("ShaderNodeBackground")
-        night.inputs["Color"].default_value = (0.012, 0.018, 0.04, 1.0)   # moonlit / light-polluted sky
+        night.inputs["Color"].default_value = (0.004, 0.006, 0.014, 1.0)   # moonlit / light-polluted sky
         night.inputs["Strength"].default_value = 1.0
         add = nodes.new("ShaderNodeAddShader")
         sky_bg = nodes.new("ShaderNodeBackground")
-        sky_bg.inputs["Strength"].default_value = 0.25
+        # the physical sky is far brighter than the 0..1 display range; scale it to sit with the
+        # sun lamp, and fade it out through nautical twilight (sun -4..-10 deg)
+        sky_bg.inputs["Strength"].default_value = 0.12 * float(np.clip((elevation + 10.0) / 6.0, 0.0, 1.0))
         links.new(sky.outputs["Color"], sky_bg.inputs["Color"])
         links.new(sky_bg.outputs["Background"], add.inputs[0])
         links.new(night.outputs["Background"], add.inputs[1])
@@ -227,7 +256,23 @@ class CyclesBackend:
             obj.rotation_euler = mathutils.Vector((-direction).tolist()).to_track_quat("-Z", "Y").to_euler()
             s.collection.objects.link(obj)
         # exposure: twilight and night are darker scenes; CCTV auto-exposure brightens them
-        s.view_settings.exposure = 0.0 if elevation > 6 else (1.5 if elevation > -6 else 2.5)
+        s.view_settings.exposure = float(np.interp(elevation, [-12.0, -4.0, 2.0, 10.0], [1.6, 1.4, 0.6, -0.3]))
+        s.view_settings.look = "AgX - Medium High Contrast"
+
+    def _mast_light(self, s, camera, elevation: float) -> None:
+        """CCTV cameras hang on lighting masts: a floodlight just above the camera at night."""
+        data = bpy.data.lights.new("mast", "SPOT")
+        height = float(camera.position[2])
+        night = float(np.clip(-elevation / 8.0, 0.0, 1.0))
+        data.energy = (60.0 + 25.0 * height * height) * night
+        data.color = (1.0, 0.9, 0.75)
+        data.spot_size = np.radians(min(camera.hfov_deg + 30.0, 170.0))
+        data.spot_blend = 0.6
+        data.shadow_soft_size = 0.3
+        obj = bpy.data.objects.new("mast", data)
+        obj.location = tuple(float(x) for x in camera.position + np.array([0.0, 0.0, 0.6]))
+        obj.rotation_euler = mathutils.Vector(camera.rotation[2].tolist()).to_track_quat("-Z", "Y").to_euler()
+        s.collection.objects.link(obj)
 
     def _light(self, s, k: int, light) -> None:
         kind = {"point": "POINT", "spot": "SPOT", "area": "AREA"}.get(light.kind, "POINT")
@@ -281,7 +326,8 @@ class CyclesBackend:
         settings.color_mode = "RGB"
         settings.color_depth = "8"
         s.render.filepath = os.path.join(self.tmp, "rgb.png")
-        bpy.ops.render.render(write_still=True)
+        with _quiet():
+            bpy.ops.render.render(write_still=True)
         image = cv2.imread(s.render.filepath, cv2.IMREAD_COLOR)
         return np.ascontiguousarray(image[..., ::-1])
 
@@ -299,7 +345,8 @@ class CyclesBackend:
         settings.color_depth = "32"
         settings.exr_codec = "ZIP"
         s.render.filepath = os.path.join(self.tmp, "gt.exr")
-        bpy.ops.render.render(write_still=True)
+        with _quiet():
+            bpy.ops.render.render(write_still=True)
         layer = s.view_layers[0].name
         with OpenEXR.File(s.render.filepath) as f:
             channels = {name: ch.pixels for part in f.parts for name, ch in part.channels.items()}
@@ -309,5 +356,6 @@ class CyclesBackend:
 
     def close(self) -> None:
         """Clear Blender's data and remove the temporary folder."""
-        bpy.ops.wm.read_factory_settings(use_empty=True)
+        with _quiet():
+            bpy.ops.wm.read_factory_settings(use_empty=True)
         shutil.rmtree(self.tmp, ignore_errors=True)

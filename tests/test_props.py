@@ -1,0 +1,337 @@
+"""Tests for synthgen.props and the scene presets that use it."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from synthgen.classes import CLASS_NAMES
+from synthgen.geometry import MATERIALS, LightSpec
+from synthgen.props import (
+    PROP_KINDS,
+    PropGeometry,
+    build_prop,
+    point_in_polygon,
+    polygon_area,
+    polygons_intersect,
+    scatter_specs,
+)
+
+SCENES = Path(__file__).resolve().parents[1] / "scenes"
+PRESETS = ("festival_entrance", "plaza")
+
+SPECS = {
+    "crowd_barrier": {"kind": "crowd_barrier", "start": [0.0, 0.0], "end": [10.0, 3.0]},
+    "fence": {"kind": "fence", "points": [[0.0, 0.0], [10.0, 0.0], [10.0, 8.0]], "scrim": True, "color": [0.1, 0.3, 0.2]},
+    "gate": {"kind": "gate", "position": [3.0, -2.0], "yaw_deg": 30.0, "width": 8.0, "lanes": 5},
+    "tent": {"kind": "tent", "position": [5.0, 5.0], "yaw_deg": 90.0, "size": [6.0, 4.0, 3.5]},
+    "food_stall": {"kind": "food_stall", "position": [-4.0, 2.0], "yaw_deg": 45.0},
+    "stage": {"kind": "stage", "position": [0.0, 40.0], "size": [16.0, 10.0, 9.0]},
+    "lamp_post": {"kind": "lamp_post", "position": [1.0, 1.0], "height": 6.5},
+    "tree": {"kind": "tree", "position": [-7.0, 3.0], "height": 9.0},
+    "building": {"kind": "building", "position": [30.0, 30.0], "yaw_deg": 10.0, "size": [20.0, 12.0, 15.0]},
+    "bin": {"kind": "bin", "position": [2.0, 2.0]},
+    "bench": {"kind": "bench", "position": [2.0, -2.0], "yaw_deg": 200.0},
+    "portable_toilet": {"kind": "portable_toilet", "position": [0.0, 0.0], "yaw_deg": 180.0},
+    "flag": {"kind": "flag", "position": [0.0, 0.0], "height": 6.0},
+}
+
+TRIANGLE_LIMITS = {"tree": 3000, "stage": 10000, "gate": 12000, "bin": 500, "bench": 500,
+                   "portable_toilet": 500, "lamp_post": 500, "flag": 600, "tent": 2000,
+                   "food_stall": 1500, "building": 6000, "crowd_barrier": 2000, "fence": 2000}
+
+
+def _load(name: str) -> dict:
+    with open(SCENES / f"{name}.toml", "rb") as f:
+        return tomllib.load(f)
+
+
+@pytest.fixture(scope="module", params=sorted(SPECS))
+def built(request) -> tuple[str, PropGeometry]:
+    kind = request.param
+    return kind, build_prop(SPECS[kind], np.random.default_rng(7))
+
+
+def test_spec_table_covers_every_kind():
+    assert set(SPECS) == set(PROP_KINDS)
+
+
+def test_builds_with_valid_parts(built):
+    kind, geo = built
+    assert isinstance(geo, PropGeometry)
+    assert 1 <= len(geo.parts) <= 8, f"{kind}: {len(geo.parts)} parts (should be merged)"
+    keys = [(p.semantic, p.material) for p in geo.parts]
+    assert len(keys) == len(set(keys)), f"{kind}: parts not merged per (semantic, material)"
+    for part in geo.parts:
+        assert part.semantic in CLASS_NAMES
+        assert part.material in MATERIALS
+        mesh = part.mesh
+        assert len(mesh.faces) > 0
+        colors = np.asarray(mesh.visual.vertex_colors)
+        assert colors.dtype == np.uint8 and colors.shape == (len(mesh.vertices), 4)
+        assert np.all(np.isfinite(mesh.vertices))
+        assert mesh.faces.max() < len(mesh.vertices)
+    tris = sum(len(p.mesh.faces) for p in geo.parts)
+    assert tris <= TRIANGLE_LIMITS[kind], f"{kind}: {tris} triangles"
+    zmin = min(np.asarray(p.mesh.vertices)[:, 2].min() for p in geo.parts)
+    assert zmin >= -1e-6, f"{kind}: geometry below the ground"
+    assert geo.height == pytest.approx(max(np.asarray(p.mesh.vertices)[:, 2].max() for p in geo.parts))
+    assert geo.height > 0.5
+
+
+def test_expected_semantics(built):
+    kind, geo = built
+    sems = {p.semantic for p in geo.parts}
+    mats = {(p.semantic, p.material) for p in geo.parts}
+    expected = {
+        "crowd_barrier": {"fence"}, "fence": {"fence"}, "tent": {"tent"}, "stage": {"stage"},
+        "lamp_post": {"pole"}, "tree": {"vegetation"}, "building": {"building"}, "gate": {"pole", "prop", "fence"},
+        "food_stall": {"tent", "prop"}, "bin": {"prop"}, "bench": {"prop"}, "portable_toilet": {"prop"}, "flag": {"pole", "prop"},
+    }[kind]
+    assert expected <= sems, f"{kind}: semantics {sems}"
+    if kind == "crowd_barrier":
+        assert ("fence", "metal") in mats
+    if kind == "tree":
+        assert ("vegetation", "foliage") in mats
+    if kind == "gate":
+        assert ("prop", "fabric") in mats
+    if kind in ("lamp_post", "food_stall"):
+        assert any(p.material == "emissive" for p in geo.parts)
+
+
+def test_lights(built):
+    kind, geo = built
+    for li in geo.lights:
+        assert isinstance(li, LightSpec)
+        assert li.kind in ("point", "spot", "area")
+        assert li.night_only
+        assert np.asarray(li.position).shape == (3,) and np.all(np.isfinite(li.position))
+        assert np.linalg.norm(li.direction) == pytest.approx(1.0, abs=1e-6)
+        assert 0 < li.power_w <= 5000
+        assert 0.0 < li.position[2] <= geo.height + 0.5
+    if kind == "lamp_post":
+        assert len(geo.lights) >= 1
+        li = geo.lights[0]
+        assert 300 <= li.power_w <= 1500
+        assert li.position[2] > 4.0
+        assert li.color[0] >= li.color[2]  # warm
+    if kind == "food_stall":
+        assert any(li.kind == "area" for li in geo.lights)
+    if kind == "stage":
+        assert len(geo.lights) >= 2 and all(li.kind == "spot" for li in geo.lights)
+
+
+def _convex_ccw(poly: np.ndarray) -> bool:
+    p = np.asarray(poly, float)
+    e = np.roll(p, -1, axis=0) - p
+    cross = e[:, 0] * np.roll(e, -1, axis=0)[:, 1] - e[:, 1] * np.roll(e, -1, axis=0)[:, 0]
+    return bool(np.all(cross > -1e-9)) and polygon_area(p, signed=True) > 0
+
+
+def test_footprints_ccw_convex_and_cover_base(built):
+    kind, geo = built
+    assert geo.footprints
+    for fp in geo.footprints:
+        assert fp.ndim == 2 and fp.shape[1] == 2 and len(fp) >= 3
+        assert _convex_ccw(fp), f"{kind}: footprint not CCW convex: {fp}"
+    base = np.concatenate([np.asarray(p.mesh.vertices) for p in geo.parts])
+    base = base[base[:, 2] < 0.05][:, :2]
+    assert len(base) > 0, f"{kind}: nothing touches the ground"
+    inside = np.zeros(len(base), bool)
+    for fp in geo.footprints:
+        c = fp.mean(0)
+        grown = c + (fp - c) * 1.0 + np.sign(fp - c) * 0.02  # 2 cm tolerance
+        inside |= point_in_polygon(base, grown)
+    assert inside.all(), f"{kind}: {np.count_nonzero(~inside)} ground vertices outside footprints, e.g. {base[~inside][:3]}"
+
+
+def test_point_prop_footprint_contains_position():
+    for kind, spec in SPECS.items():
+        if "position" not in spec or kind == "gate":  # the gate's centre is the open passage
+            continue
+        geo = build_prop(spec, np.random.default_rng(0))
+        assert any(point_in_polygon(spec["position"], fp)[0] for fp in geo.footprints), kind
+
+
+@pytest.mark.parametrize("kind", sorted(SPECS))
+def test_deterministic(kind):
+    a = build_prop(SPECS[kind], np.random.default_rng(3))
+    b = build_prop(SPECS[kind], np.random.default_rng(3))
+    assert len(a.parts) == len(b.parts)
+    for pa, pb in zip(a.parts, b.parts):
+        assert (pa.semantic, pa.material) == (pb.semantic, pb.material)
+        np.testing.assert_array_equal(pa.mesh.vertices, pb.mesh.vertices)
+        np.testing.assert_array_equal(pa.mesh.faces, pb.mesh.faces)
+        np.testing.assert_array_equal(pa.mesh.visual.vertex_colors, pb.mesh.visual.vertex_colors)
+    assert len(a.lights) == len(b.lights)
+    for fa, fb in zip(a.footprints, b.footprints):
+        np.testing.assert_array_equal(fa, fb)
+
+
+def test_random_trees_differ_between_seeds():
+    spec = {"kind": "tree", "position": [0.0, 0.0]}
+    a = build_prop(spec, np.random.default_rng(1))
+    b = build_prop(spec, np.random.default_rng(2))
+    va = np.concatenate([p.mesh.vertices for p in a.parts])
+    vb = np.concatenate([p.mesh.vertices for p in b.parts])
+    assert va.shape != vb.shape or not np.allclose(va, vb)
+
+
+def test_yaw_rotates_front():
+    # the food stall's canopy light sits in front (local -y): yaw 90 puts it at +x
+    geo = build_prop({"kind": "food_stall", "position": [0.0, 0.0], "yaw_deg": 90.0, "style": "stall"}, np.random.default_rng(0))
+    assert geo.lights[0].position[0] > 0.5 and abs(geo.lights[0].position[1]) < 0.5
+
+
+def test_gate_lanes_extend_towards_minus_y():
+    geo = build_prop({"kind": "gate", "position": [0.0, 0.0], "width": 8.0, "lanes": 4, "lane_length": 10.0}, np.random.default_rng(0))
+    fence = [p for p in geo.parts if p.semantic == "fence"][0]
+    y = np.asarray(fence.mesh.vertices)[:, 1]
+    assert y.min() < -9.5 and y.max() < 0.5
+    # lanes + 1 separators, 2 towers, 3 podiums
+    assert len(geo.footprints) == 5 + 2 + 3
+
+
+@pytest.mark.parametrize(
+    "spec, match",
+    [
+        ({"kind": "spaceship", "position": [0, 0]}, r"props\[4\] \(spaceship\).*unknown prop kind"),
+        ({"position": [0, 0]}, r"missing required key 'kind'"),
+        ({"kind": "tent"}, r"props\[4\] \(tent\).*missing required key 'position'"),
+        ({"kind": "tent", "position": [0, 0], "size": [3, 3]}, r"'size' must be a list of 3"),
+        ({"kind": "tent", "position": [0, 0], "size": [3, -3, 3]}, r"'size' must be >="),
+        ({"kind": "tree", "position": [0, "a"]}, r"'position' must be a number"),
+        ({"kind": "crowd_barrier", "start": [0, 0]}, r"missing required key 'end'"),
+        ({"kind": "fence", "points": [[0, 0]]}, r"at least 2"),
+        ({"kind": "fence", "start": [0, 0], "end": [0, 0.1]}, r"shorter than"),
+        ({"kind": "gate", "position": [0, 0]}, r"missing required key 'width'"),
+        ({"kind": "gate", "position": [0, 0], "width": 8, "lanes": 2.5}, r"'lanes' must be an integer"),
+        ({"kind": "lamp_post", "position": [0, 0], "color": [2, 0, 0]}, r"'color' must be <="),
+        ({"kind": "food_stall", "position": [0, 0], "style": "boat"}, r"'style' must be one of"),
+        ({"kind": "tree", "position": [0, 0], "height": float("nan")}, r"'height' must be finite"),
+    ],
+)
+def test_bad_specs_raise(spec, match):
+    with pytest.raises(ValueError, match=match) as info:
+        build_prop(spec, np.random.default_rng(0), index=4)
+    assert "\n" not in str(info.value)
+
+
+def test_scatter_specs():
+    region = [[0.0, 0.0], [30.0, 0.0], [30.0, 20.0], [0.0, 20.0]]
+    sc = {"kind": "tree", "count": 10, "region": region, "min_spacing": 4.0, "height": [5.0, 9.0], "style": "conifer"}
+    a = scatter_specs(sc, np.random.default_rng(5))
+    b = scatter_specs(sc, np.random.default_rng(5))
+    assert a == b and len(a) == 10
+    pos = np.array([s["position"] for s in a])
+    assert point_in_polygon(pos, region).all()
+    d = np.linalg.norm(pos[:, None] - pos[None], axis=-1) + np.eye(len(pos)) * 1e9
+    assert d.min() >= 4.0
+    for s in a:
+        assert 5.0 <= s["height"] <= 9.0 and s["style"] == "conifer"
+        build_prop(s, np.random.default_rng(0))
+    sized = scatter_specs({"kind": "building", "count": 2, "region": [[0, 0], [100, 0], [100, 100], [0, 100]],
+                           "size": [[10, 20], [8, 12], [6, 30]]}, np.random.default_rng(0))
+    for s in sized:
+        assert 10 <= s["size"][0] <= 20 and 6 <= s["size"][2] <= 30
+    with pytest.raises(ValueError, match="region"):
+        scatter_specs({"kind": "tree", "count": 3, "region": [[0, 0], [1, 1]]}, np.random.default_rng(0))
+    with pytest.raises(ValueError, match="point prop"):
+        scatter_specs({"kind": "fence", "count": 3, "region": region}, np.random.default_rng(0))
+    with pytest.raises(ValueError, match="count"):
+        scatter_specs({"kind": "tree", "region": region}, np.random.default_rng(0))
+
+
+def test_polygon_helpers():
+    sq = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], float)
+    assert polygon_area(sq) == 4.0 and polygon_area(sq[::-1], signed=True) == -4.0
+    assert polygons_intersect(sq, sq + 1)
+    assert polygons_intersect(sq, sq * 0.25 + 0.5)      # contained
+    assert polygons_intersect(sq * 0.25 + 0.5, sq)      # containing
+    assert not polygons_intersect(sq, sq + [2, 0])      # touching edge
+    assert not polygons_intersect(sq, sq + [5, 5])
+    cross = np.array([[-1, 0.5], [3, 0.5], [3, 1.5], [-1, 1.5]], float)  # no vertex inside
+    assert polygons_intersect(sq, cross)
+
+
+# ---------------------------------------------------------------- presets
+@pytest.fixture(scope="module", params=PRESETS)
+def preset(request):
+    cfg = _load(request.param)
+    props = [build_prop(spec, np.random.default_rng(i), index=i) for i, spec in enumerate(cfg.get("props", []))]
+    return request.param, cfg, props
+
+
+def test_preset_schema(preset):
+    name, cfg, props = preset
+    assert cfg["name"] == name and isinstance(cfg["description"], str)
+    g = cfg["ground"]
+    assert len(g["size"]) == 2 and g["material"] in ("grass", "asphalt", "paving", "dirt")
+    for path in g.get("paths", []):
+        assert path["material"] in ("grass", "asphalt", "paving", "dirt") and len(path["polygon"]) >= 3
+    assert cfg["walkable"]
+    for w in cfg["walkable"]:
+        assert len(w["polygon"]) >= 3 and w["weight"] > 0
+    for goal in cfg["goals"]:
+        assert goal["kind"] in ("gate", "stage", "stall", "exit")
+        assert len(goal["position"]) == 2 and 0.0 <= goal["queue_direction_deg"] < 360.0
+    cam = cfg["camera"]
+    for key in ("height_m", "pitch_deg", "hfov_deg", "roll_deg", "azimuth_deg"):
+        assert len(cam[key]) == 2 and cam[key][0] <= cam[key][1], key
+    assert cam["height_m"][0] >= 3.0 and cam["height_m"][1] <= 12.0
+    assert 0 < cam["pitch_deg"][0] and cam["pitch_deg"][1] < 90
+    crowd = cfg["crowd"]
+    assert crowd["default"] > 0 and 0 <= crowd["queue_fraction"] + crowd["cluster_fraction"] <= 1
+    assert props, "every preset has props"
+
+
+def test_preset_walkable_area(preset):
+    name, cfg, _ = preset
+    total = sum(polygon_area(w["polygon"]) for w in cfg["walkable"])
+    assert total > 2000.0, f"{name}: walkable area {total:.0f} m^2"
+
+
+def test_preset_camera_target_inside_walkable(preset):
+    name, cfg, _ = preset
+    target = np.asarray(cfg["camera"]["target"], float)
+    for p in np.vstack([target, target.mean(0)]):
+        assert any(point_in_polygon(p, w["polygon"])[0] for w in cfg["walkable"]), f"{name}: target point {p} not walkable"
+
+
+def test_preset_goals_on_ground(preset):
+    name, cfg, _ = preset
+    half = np.asarray(cfg["ground"]["size"], float) / 2
+    for goal in cfg["goals"]:
+        assert np.all(np.abs(goal["position"]) < half)
+
+
+def _all_footprints(cfg: dict, props: list[PropGeometry], seed: int) -> list[tuple[str, np.ndarray]]:
+    out = [(f"props[{i}] ({spec['kind']})", fp) for i, (spec, geo) in enumerate(zip(cfg.get("props", []), props)) for fp in geo.footprints]
+    rng = np.random.default_rng(seed)
+    for j, sc in enumerate(cfg.get("scatter", [])):
+        for spec in scatter_specs(sc, rng, index=j):
+            for fp in build_prop(spec, rng).footprints:
+                out.append((f"scatter[{j}] ({spec['kind']})", fp))
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_preset_walkable_clear_of_footprints(preset, seed):
+    name, cfg, props = preset
+    for label, fp in _all_footprints(cfg, props, seed):
+        for k, w in enumerate(cfg["walkable"]):
+            assert not polygons_intersect(np.asarray(w["polygon"], float), fp), f"{name}: walkable[{k}] intersects {label}"
+
+
+def test_festival_has_expected_content():
+    cfg = _load("festival_entrance")
+    kinds = [p["kind"] for p in cfg["props"]] + [s["kind"] for s in cfg.get("scatter", [])]
+    for kind in ("gate", "fence", "crowd_barrier", "food_stall", "tent", "stage", "lamp_post", "portable_toilet", "bin", "tree", "building"):
+        assert kind in kinds, kind
+    gate_goals = [g for g in cfg["goals"] if g["kind"] == "gate"]
+    assert gate_goals and 4 <= gate_goals[0]["lanes"] <= 6
+    total = sum(polygon_area(w["polygon"]) for w in cfg["walkable"])
+    assert total / 0.7 ** 2 > 1000  # room for 1000 people at 0.7 m spacing
