@@ -163,7 +163,7 @@ def render_dataset(config: RenderConfig, progress: bool = True,
                     geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])]
                 bar.set_postfix_str(f"seq {seq} frame {f}")
                 result = backend.render(geometry)
-                visible = write_frame(out, scene, seq, f, result, config.roi_max_depth)
+                visible = write_frame(out, scene, seq, f, result, config.roi_max_depth, geometry)
                 visible_sum += visible
                 rendered += 1
                 bar.update(1)
@@ -176,12 +176,14 @@ def render_dataset(config: RenderConfig, progress: bool = True,
                          visible_sum / rendered if rendered else 0.0)
 
 
-def write_frame(out: Path, scene, seq: int, frame: int, result, roi_max_depth: float) -> int:
+def write_frame(out: Path, scene, seq: int, frame: int, result, roi_max_depth: float,
+                geometry: list | None = None) -> int:
     """Write all passes of one frame atomically, then append it to the manifest.
 
-    Returns the number of visible people.
+    ``geometry`` (the frame's posed people) adds joints, visible fractions and
+    truncation to the annotations.  Returns the number of visible people.
     """
-    people = people_annotations(scene, frame, result.instance)
+    people = people_annotations(scene, frame, result.instance, result.depth, geometry)
     meta = frame_metadata(scene, seq, frame, people)
     fmt.write_png(fmt.pass_path(out, seq, frame, "rgb"), result.rgb)
     fmt.write_depth_exr(fmt.pass_path(out, seq, frame, "depth"), result.depth)

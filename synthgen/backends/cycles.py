@@ -166,7 +166,7 @@ class CyclesBackend:
 
     def _material(self, name: str, period: str):
         mat = bpy.data.materials.new(name)
-        mat.use_nodes = True
+        # Blender 5 materials and worlds always have a node tree (use_nodes is deprecated)
         nodes, links = mat.node_tree.nodes, mat.node_tree.links
         bsdf = nodes.get("Principled BSDF")
         color = nodes.new("ShaderNodeVertexColor")
@@ -218,7 +218,7 @@ class CyclesBackend:
     def _world(self, s, scene) -> None:
         world = bpy.data.worlds.new("sky")
         s.world = world
-        world.use_nodes = True
+        # (node tree present by default in Blender 5)
         nodes, links = world.node_tree.nodes, world.node_tree.links
         background = nodes.get("Background")
         elevation = scene.sun_elevation

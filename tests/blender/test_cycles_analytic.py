@@ -79,7 +79,8 @@ def test_sky_is_infinite_and_ground_depth_matches_projection():
 
     v, u = np.nonzero(~sky)
     points = unproject(np.stack([u, v], 1), result.depth[v, u], camera.K, camera.world_to_camera)
-    assert np.abs(points[:, 2]).max() < 2e-3
+    # float32 depth: relative precision ~1e-6, far ground pixels are hundreds of metres away
+    assert (np.abs(points[:, 2]) <= 1e-3 + 2e-5 * result.depth[v, u]).all()
     # and the horizon: rows above it are sky
     assert np.all(np.isfinite(result.depth[-1]))
 
