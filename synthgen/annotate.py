@@ -67,7 +67,7 @@ def joint_annotations(joints: dict[str, np.ndarray], person_id: int, K: np.ndarr
             flag = "visible"
         else:
             flag = "occluded"
-        j2[name] = [round(float(u), 3), round(float(v), 3), flag]
+        j2[name] = [float(u), float(v), flag]   # unrounded: rounding could move a joint across a pixel border
     return j3, j2
 
 

@@ -61,6 +61,9 @@ class RenderConfig:
         Replace a different dataset already in ``out``.
     resume : bool
         Continue the dataset in ``out``, rendering only frames missing from its manifest.
+    workers : int
+        Worker processes, each with its own Blender; sequences are the work units.
+        The output does not depend on it.
     """
 
     crowd: int | None = None
@@ -78,6 +81,7 @@ class RenderConfig:
     site: Site = field(default_factory=Site)
     overwrite: bool = False
     resume: bool = False
+    workers: int = 1
 
     def hour_range(self) -> tuple[float, float]:
         """Parsed ``hours``."""
@@ -105,6 +109,8 @@ class RenderConfig:
             raise ConfigError(f"--fps {self.fps}: must be positive")
         if not self.roi_max_depth > 0:
             raise ConfigError(f"--roi-max-depth {self.roi_max_depth}: must be positive")
+        if not 1 <= self.workers <= 256:
+            raise ConfigError(f"--workers {self.workers}: must be between 1 and 256")
         if self.overwrite and self.resume:
             raise ConfigError("--overwrite and --resume exclude each other")
         if not -90 <= self.site.latitude <= 90 or not -180 <= self.site.longitude <= 180:
@@ -115,7 +121,7 @@ class RenderConfig:
         """JSON-safe resolved config (what ``dataset.json`` records)."""
         d = dataclasses.asdict(self)
         d["resolution"] = list(self.resolution)
-        for transient in ("overwrite", "resume", "out"):
+        for transient in ("overwrite", "resume", "out", "workers"):
             d.pop(transient)
         return d
 

@@ -165,7 +165,10 @@ def read_png(path: str | os.PathLike, dtype: str) -> np.ndarray:
         raise FormatError(f"{path}: not a decodable PNG")
     if image.dtype != np.dtype(dtype):
         raise FormatError(f"{path}: expected {dtype}, found {image.dtype}")
-    if image.ndim == 3:
+    if image.ndim == 3 and image.shape[2] in (3, 4):
+        # cvtColor is ~10x faster than a reversed-channel copy (ascontiguousarray(image[..., 2::-1]))
+        image = cv2.cvtColor(image, cv2.COLOR_BGR2RGB if image.shape[2] == 3 else cv2.COLOR_BGRA2RGB)
+    elif image.ndim == 3:
         image = np.ascontiguousarray(image[..., 2::-1])
     return image
 
@@ -259,12 +262,19 @@ def append_manifest(root: str | os.PathLike, entry: dict[str, Any]) -> None:
     A line is appended only once all the frame's files have been renamed into
     place, so every manifest line names a complete frame.
     """
+    import fcntl
+
     line = json.dumps(entry, separators=(",", ":"), default=_json_default) + "\n"
     path = Path(root) / MANIFEST_FILE
     with open(path, "a") as f:
-        f.write(line)
-        f.flush()
-        os.fsync(f.fileno())
+        # parallel workers append to one manifest: lock so lines never interleave
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX)
+        try:
+            f.write(line)
+            f.flush()
+            os.fsync(f.fileno())
+        finally:
+            fcntl.flock(f.fileno(), fcntl.LOCK_UN)
 
 
 def read_manifest(root: str | os.PathLike) -> list[dict[str, Any]]:

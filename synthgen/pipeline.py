@@ -90,6 +90,63 @@ def _clear_dataset(out: Path) -> None:
         (out / name).unlink(missing_ok=True)
 
 
+@dataclass
+class _Job:
+    """Everything a worker needs to render sequences of one dataset (picklable)."""
+
+    out: Path
+    config: RenderConfig
+    preset: dict
+    crowd: int
+    hours: tuple[float, float]
+    done: frozenset[str]
+
+    def scene(self, seq: int):
+        from .crowd import PlacementError
+        from .scene import sample_scene, sequence_seed
+
+        width, height = self.config.resolution
+        try:
+            return sample_scene(self.preset, seed=sequence_seed(self.config.seed, seq), crowd=self.crowd,
+                                hours=self.hours, width=width, height=height, frames=self.config.frames,
+                                fps=self.config.fps, site=self.config.site)
+        except PlacementError as exc:
+            raise ConfigError(f"--crowd {self.crowd}: {exc} in preset {self.preset['name']}") from None
+
+    def todo(self, seq: int) -> list[int]:
+        return [f for f in range(self.config.frames) if fmt.frame_key(seq, f) not in self.done]
+
+
+def render_sequence(job: _Job, seq: int, backend, scene=None,
+                    report: Callable[[int, int, int], None] | None = None) -> tuple[int, int]:
+    """Render the missing frames of one sequence (a work unit) with ``backend``.
+
+    The scene is built in the backend once; later frames only move the people.
+    ``report(seq, frame, visible_people)`` is called after each completed frame.
+    Returns (frames rendered, visible people summed over them).
+    """
+    from .scene import person_geometry
+
+    frames = job.todo(seq)
+    if not frames:
+        return 0, 0
+    scene = scene if scene is not None else job.scene(seq)
+    fmt.write_json(fmt.sequence_dir(job.out, seq) / fmt.SCENE_FILE, scene.to_dict())
+    geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[frames[0]])]
+    backend.build(scene, scene.geometry(), geometry)
+    rendered = visible_sum = 0
+    for f in frames:
+        if f != frames[0]:
+            geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])]
+        result = backend.render(geometry)
+        visible = write_frame(job.out, scene, seq, f, result, job.config.roi_max_depth, geometry)
+        rendered += 1
+        visible_sum += visible
+        if report is not None:
+            report(seq, f, visible)
+    return rendered, visible_sum
+
+
 def render_dataset(config: RenderConfig, progress: bool = True,
                    on_frame: Callable[[int, int], None] | None = None) -> RenderSummary:
     """Render the dataset described by ``config`` (see the module docstring).
@@ -101,79 +158,78 @@ def render_dataset(config: RenderConfig, progress: bool = True,
     on_frame : callable, optional
         Called as ``on_frame(sequence, frame)`` after each frame is complete.
     """
-    from .backends import BackendError, RenderSettings, get_backend
-    from .crowd import PlacementError
-    from .scene import person_geometry, sample_scene, sequence_seed
+    from .backends import BackendError, get_backend
 
     config.validate()
     preset = load_preset(config.scene)
     crowd = int(config.crowd if config.crowd is not None else preset.get("crowd", {}).get("default", 200))
-    hours = config.hour_range()
     resolved = config.to_dict()
     resolved["crowd"] = crowd
     resolved["scene"] = preset["name"]
     header = fmt.dataset_header(resolved, config.roi_max_depth)
     done = prepare_output(config, header)
     try:
-        backend_cls = get_backend(config.backend)
+        get_backend(config.backend)
     except BackendError as exc:
         raise ConfigError(str(exc)) from None
-    width, height = config.resolution
-
-    def make_scene(seq: int):
-        try:
-            return sample_scene(preset, seed=sequence_seed(config.seed, seq), crowd=crowd, hours=hours,
-                                width=width, height=height, frames=config.frames, fps=config.fps,
-                                site=config.site)
-        except PlacementError as exc:
-            raise ConfigError(f"--crowd {crowd}: {exc} in preset {preset['name']}") from None
-
+    job = _Job(Path(config.out), config, preset, crowd, config.hour_range(), frozenset(done))
+    tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
     # sample the first scene before writing anything: a crowd that cannot fit fails here
-    first_todo = next((s for s in range(config.sequences)
-                       if any(fmt.frame_key(s, f) not in done for f in range(config.frames))), None)
-    pending = {first_todo: make_scene(first_todo)} if first_todo is not None else {}
+    first_scene = job.scene(tasks[0]) if tasks else None
 
-    out = Path(config.out)
+    out = job.out
     if config.overwrite and out.exists():
         _clear_dataset(out)
     out.mkdir(parents=True, exist_ok=True)
+    _remove_stale_temporaries(out)
     if not (out / fmt.DATASET_FILE).exists():
         fmt.write_json(out / fmt.DATASET_FILE, header)
 
-    total = config.sequences * config.frames
-    bar = _progress(total, progress)
+    bar = _progress(config.sequences * config.frames, progress)
     bar.update(len(done))
-    backend = backend_cls(RenderSettings(width, height, config.samples))
-    rendered, visible_sum, start = 0, 0, time.perf_counter()
+    totals = {"rendered": 0, "visible": 0}
+
+    def report(seq: int, frame: int, visible: int) -> None:
+        totals["rendered"] += 1
+        totals["visible"] += visible
+        bar.update(1)
+        bar.set_postfix_str(f"seq {seq} frame {frame}")
+        if on_frame is not None:
+            on_frame(seq, frame)
+
+    start = time.perf_counter()
     try:
-        for seq in range(config.sequences):
-            keys = [fmt.frame_key(seq, f) for f in range(config.frames)]
-            if all(k in done for k in keys):
-                continue
-            scene = pending.pop(seq) if seq in pending else make_scene(seq)
-            fmt.write_json(fmt.sequence_dir(out, seq) / fmt.SCENE_FILE, scene.to_dict())
-            environment = scene.geometry()
-            bar.set_postfix_str(f"seq {seq}: building {len(scene.people)} people")
-            geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[0])]
-            backend.build(scene, environment, geometry)
-            for f in range(config.frames):
-                if keys[f] in done:
-                    continue
-                if f > 0:
-                    geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])]
-                bar.set_postfix_str(f"seq {seq} frame {f}")
-                result = backend.render(geometry)
-                visible = write_frame(out, scene, seq, f, result, config.roi_max_depth, geometry)
-                visible_sum += visible
-                rendered += 1
-                bar.update(1)
-                if on_frame is not None:
-                    on_frame(seq, f)
+        if config.workers > 1 and len(tasks) > 1:
+            from .parallel import render_parallel
+
+            render_parallel(job, tasks, config.workers, report)
+        else:
+            backend = _make_backend(config)
+            try:
+                for k, seq in enumerate(tasks):
+                    render_sequence(job, seq, backend, first_scene if k == 0 else None, report)
+            finally:
+                backend.close()
     finally:
         bar.close()
-        backend.close()
+    rendered = totals["rendered"]
     return RenderSummary(out, rendered, len(done), time.perf_counter() - start,
-                         visible_sum / rendered if rendered else 0.0)
+                         totals["visible"] / rendered if rendered else 0.0)
+
+
+def _make_backend(config: RenderConfig, threads: int = 0):
+    from .backends import RenderSettings, get_backend
+
+    width, height = config.resolution
+    return get_backend(config.backend)(RenderSettings(width, height, config.samples, threads))
+
+
+def _remove_stale_temporaries(out: Path) -> None:
+    """Delete half-written temporary files a killed run left behind (never a final file)."""
+    for tmp in out.glob("sequences/*/*/.*.tmp*"):
+        tmp.unlink(missing_ok=True)
+    for tmp in out.glob("sequences/*/.*.tmp*"):
+        tmp.unlink(missing_ok=True)
 
 
 def write_frame(out: Path, scene, seq: int, frame: int, result, roi_max_depth: float,

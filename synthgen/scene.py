@@ -216,9 +216,6 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
     elevation, azimuth = sun_position(hour, site)
 
     walkable = [np.asarray(w["polygon"], dtype=float) for w in preset["walkable"]]
-    target_poly = np.asarray(preset["camera"]["target"], dtype=float)
-    target = sample_in_polygon(target_poly, 1, rng)[0]
-    camera = sample_cctv_camera(width, height, preset["camera"], target, rng)
 
     crowd_cfg = preset.get("crowd", {})
     people, states = [], []
@@ -239,12 +236,57 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
         if slot.group == "queue" and pose.kind == "arms_raised":
             pose = humans.Pose("stand")
         states.append(PersonState(slot.position, slot.heading, pose))
+    camera = choose_camera(preset["camera"], width, height, np.array([s.position for s in states]).reshape(-1, 2),
+                           environment.footprints, rng)
     if frames == 1:
         tracks = [states]
     else:
         tracks = animate(people, states, radii, preset, free, frames, fps, np.random.default_rng([seed, 4]))
     return Scene(preset=preset, seed=seed, camera=camera, hour=hour, sun_elevation=elevation,
                  sun_azimuth=azimuth, site=site, people=people, frames=tracks, fps=fps, environment=environment)
+
+
+def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, footprints: list[np.ndarray],
+                  rng: np.random.Generator, candidates: int = 12) -> Camera:
+    """Sample a CCTV camera that watches the crowd.
+
+    Candidates aim at a point of the preset's target polygon, half the time
+    near a person in it.  The first candidate that sees a reasonable crowd
+    (a quarter of the people, or 30) is taken, so heights, pitches and fields
+    of view keep their full ranges; otherwise the one that sees most.
+    Candidates standing inside a prop's footprint are skipped.
+    """
+    target_poly = np.asarray(ranges["target"], dtype=float)
+    in_target = people_xy[points_in_polygon(people_xy, target_poly)] if len(people_xy) else people_xy
+    best, best_score = None, -1.0
+    for _ in range(candidates):
+        if len(in_target) and rng.uniform() < 0.5:
+            target = in_target[rng.integers(len(in_target))] + rng.normal(0, 2.0, 2)
+        else:
+            target = sample_in_polygon(target_poly, 1, rng)[0]
+        camera = sample_cctv_camera(width, height, ranges, target, rng)
+        if any(points_in_polygon(camera.position[None, :2], fp)[0] for fp in footprints):
+            continue
+        score = _people_in_view(camera, people_xy)
+        if score > best_score:
+            best, best_score = camera, score
+        if score >= min(0.25 * len(people_xy), 30):
+            break
+    if best is None:   # every candidate stood in a prop: take a fresh one anyway
+        best = sample_cctv_camera(width, height, ranges, sample_in_polygon(target_poly, 1, rng)[0], rng)
+    return best
+
+
+def _people_in_view(camera: Camera, people_xy: np.ndarray) -> float:
+    """How many people's torsos project inside the image (cheap visibility proxy, no occlusion)."""
+    from .camera import project
+
+    if len(people_xy) == 0:
+        return 0.0
+    points = np.concatenate([people_xy, np.full((len(people_xy), 1), 1.1)], axis=1)
+    uv, z = project(points, camera.K, camera.world_to_camera)
+    inside = (z > 0.5) & (uv[:, 0] >= 0) & (uv[:, 0] < camera.width) & (uv[:, 1] >= 0) & (uv[:, 1] < camera.height)
+    return float(inside.sum())
 
 
 def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, preset: dict, free: FreeSpace,

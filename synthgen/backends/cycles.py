@@ -103,7 +103,8 @@ class CyclesBackend:
             bpy.ops.wm.read_factory_settings(use_empty=True)
         self._person_meshes.clear()
         s = bpy.context.scene
-        self._configure(s)
+        with _quiet():   # selecting Cycles probes for GPU libraries and prints about it
+            self._configure(s)
         self._materials = {name: self._material(name, scene.period) for name in _MATERIAL_PARAMS}
         instance, semantic = [0], [CLASS_IDS["sky"]]
         for k, part in enumerate(environment.parts):
@@ -174,12 +175,15 @@ class CyclesBackend:
         base = color.outputs["Color"]
         if name in ("ground", "foliage"):
             # break up flat vertex colours with fine procedural noise
+            coords = nodes.new("ShaderNodeTexCoord")   # object space = metres for static parts
             noise = nodes.new("ShaderNodeTexNoise")
-            noise.inputs["Scale"].default_value = 3.0 if name == "ground" else 8.0
-            noise.inputs["Detail"].default_value = 6.0
+            links.new(coords.outputs["Object"], noise.inputs["Vector"])
+            noise.inputs["Scale"].default_value = 0.12 if name == "ground" else 0.8   # patches of metres
+            noise.inputs["Detail"].default_value = 8.0
+            noise.inputs["Roughness"].default_value = 0.6
             ramp = nodes.new("ShaderNodeMapRange")
-            ramp.inputs["To Min"].default_value = 0.75
-            ramp.inputs["To Max"].default_value = 1.2
+            ramp.inputs["To Min"].default_value = 0.55
+            ramp.inputs["To Max"].default_value = 1.3
             links.new(noise.outputs["Fac"], ramp.inputs["Value"])
             mix = nodes.new("ShaderNodeMix")
             mix.data_type = "RGBA"
@@ -191,7 +195,8 @@ class CyclesBackend:
             bump = nodes.new("ShaderNodeBump")
             bump.inputs["Strength"].default_value = 0.3
             fine = nodes.new("ShaderNodeTexNoise")
-            fine.inputs["Scale"].default_value = 60.0
+            links.new(coords.outputs["Object"], fine.inputs["Vector"])
+            fine.inputs["Scale"].default_value = 6.0
             links.new(fine.outputs["Fac"], bump.inputs["Height"])
             links.new(bump.outputs["Normal"], bsdf.inputs["Normal"])
         links.new(base, bsdf.inputs["Base Color"])
