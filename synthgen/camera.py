@@ -163,3 +163,27 @@ def sample_cctv_camera(width: int, height: int, ranges: dict, target_xy: np.ndar
     position = np.array([*(np.asarray(target_xy, dtype=float) + distance * direction), h])
     yaw = (azimuth + 180.0) % 360.0  # look back at the target
     return Camera(width, height, hfov, position, yaw, pitch, roll)
+
+
+def sample_handheld_camera(width: int, height: int, ranges: dict, rng: np.random.Generator) -> Camera:
+    """Draw an eye-height handheld camera (indoor presets, ``[camera] mode = "handheld"``).
+
+    Parameters
+    ----------
+    ranges : dict
+        ``region`` (polygon where the operator stands), ``target`` (polygon
+        looked towards), ``height_m``, ``pitch_deg`` (downward positive),
+        ``hfov_deg``, ``roll_deg`` ([lo, hi] each).
+    """
+    from .presets import sample_in_polygon
+
+    def draw(key: str, default: tuple[float, float]) -> float:
+        lo, hi = ranges.get(key, default)
+        return float(rng.uniform(lo, hi))
+
+    xy = sample_in_polygon(np.asarray(ranges["region"], dtype=float), 1, rng)[0]
+    look = sample_in_polygon(np.asarray(ranges["target"], dtype=float), 1, rng)[0]
+    yaw = float(np.degrees(np.arctan2(look[1] - xy[1], look[0] - xy[0])) + rng.normal(0.0, 8.0))
+    position = np.array([xy[0], xy[1], draw("height_m", (1.3, 1.8))])
+    return Camera(width, height, draw("hfov_deg", (55.0, 65.0)), position, yaw % 360.0,
+                  draw("pitch_deg", (-5.0, 25.0)), draw("roll_deg", (-4.0, 4.0)))

@@ -44,6 +44,8 @@ def _add_render(sub) -> None:
     p.add_argument("--timezone", default=Site.timezone, help="IANA timezone of --hours")
     p.add_argument("--overwrite", action="store_true", help="replace a different dataset in --out")
     p.add_argument("--resume", action="store_true", help="finish an interrupted dataset in --out")
+    p.add_argument("--workers", type=int, default=1,
+                   help="worker processes, each with its own Blender (output does not depend on it)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run_render)
 
@@ -60,7 +62,7 @@ def _run_render(args: argparse.Namespace) -> int:
         fps=args.fps, resolution=parse_resolution(args.resolution), samples=args.samples, seed=args.seed,
         out=args.out, roi_max_depth=args.roi_max_depth, backend=args.backend,
         site=Site(args.latitude, args.longitude, args.date, args.timezone),
-        overwrite=args.overwrite, resume=args.resume)
+        overwrite=args.overwrite, resume=args.resume, workers=args.workers)
     _check_timezone(args.timezone)
     from .pipeline import render_dataset
 
@@ -78,13 +80,112 @@ def _check_timezone(name: str) -> None:
         raise ConfigError(f"--timezone {name!r}: unknown IANA timezone") from None
 
 
+def _add_verify(sub) -> None:
+    p = sub.add_parser("verify", help="check a dataset against the format contract",
+                       description="Check every frame of a dataset against docs/format.md; exit 1 on any problem.")
+    p.add_argument("dir", metavar="DIR", help="dataset folder")
+    p.add_argument("--repair", action="store_true",
+                   help="rewrite the manifest without the bad frames (then: synthgen render ... --resume)")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: all CPUs)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run_verify)
+
+
+def _run_verify(args: argparse.Namespace) -> int:
+    from .format import FormatError
+    from .verify import repair, verify_dataset
+
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"--workers {args.workers}: must be >= 1")
+    try:
+        report = verify_dataset(args.dir, workers=args.workers, progress=not args.quiet)
+    except FormatError as exc:
+        raise ConfigError(f"{exc}") from None
+    print(report.format())
+    if args.repair:
+        dropped = repair(report)
+        if dropped or report.manifest_needs_rewrite:
+            print(f"repaired: rewrote {args.dir}/manifest.jsonl without {len(dropped)} bad frames"
+                  + (f" ({', '.join(dropped[:10])}{', ...' if len(dropped) > 10 else ''})" if dropped else "")
+                  + "; re-render them with: synthgen render ... --resume")
+        else:
+            print("repair: nothing to do")
+    return 0 if report.ok else 1
+
+
+def _add_inspect(sub) -> None:
+    p = sub.add_parser("inspect", help="pictures and statistics of a dataset",
+                       description="Write a contact sheet, a depth histogram and people statistics of a dataset, "
+                                   "and print a summary table.")
+    p.add_argument("dir", metavar="DIR", help="dataset folder")
+    p.add_argument("--out", default=None, help="folder for the pictures (default: DIR/inspect)")
+    p.add_argument("--samples", type=int, default=8, help="frames on the contact sheet")
+    p.add_argument("--max-frames", type=int, default=None,
+                   help="compute the statistics on at most this many frames, evenly spread (default: all)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run_inspect)
+
+
+def _run_inspect(args: argparse.Namespace) -> int:
+    from .format import FormatError
+    from .inspection import inspect_dataset
+
+    if args.samples < 1:
+        raise ConfigError(f"--samples {args.samples}: must be >= 1")
+    if args.max_frames is not None and args.max_frames < 1:
+        raise ConfigError(f"--max-frames {args.max_frames}: must be >= 1")
+    try:
+        result = inspect_dataset(args.dir, out=args.out, samples=args.samples, max_frames=args.max_frames,
+                                 progress=not args.quiet)
+    except FormatError as exc:
+        raise ConfigError(f"{exc} (run: synthgen verify {args.dir})") from None
+    print(result.table())
+    for path in result.files:
+        print(f"wrote {path}")
+    return 0
+
+
+def _add_export(sub) -> None:
+    from .exports import EXPORTERS
+
+    p = sub.add_parser("export", help="convert a dataset to COCO, KITTI depth, WebDataset or MOTChallenge",
+                       description="Convert a synthgen dataset to another layout: "
+                                   + "; ".join(f"{n}: {e.help}" for n, e in EXPORTERS.items()) + ".")
+    p.add_argument("format", metavar="FORMAT", choices=sorted(EXPORTERS), help=", ".join(sorted(EXPORTERS)))
+    p.add_argument("dir", metavar="DIR", help="dataset folder")
+    p.add_argument("--out", required=True, help="output folder (must be new or empty unless --overwrite)")
+    p.add_argument("--images", choices=("copy", "symlink", "hardlink"), default="copy",
+                   help="how coco, kitti-depth and mot place the RGB images (default: copy)")
+    p.add_argument("--shard-size", type=int, default=1000, help="webdataset: samples per tar shard")
+    p.add_argument("--overwrite", action="store_true", help="write into a non-empty --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run_export)
+
+
+def _run_export(args: argparse.Namespace) -> int:
+    from .exports import ExportError, export
+    from .format import FormatError
+
+    if args.shard_size < 1:
+        raise ConfigError(f"--shard-size {args.shard_size}: must be >= 1")
+    try:
+        result = export(args.format, args.dir, args.out, images=args.images, shard_size=args.shard_size,
+                        overwrite=args.overwrite, progress=not args.quiet)
+    except ExportError as exc:
+        raise ConfigError(str(exc)) from None
+    except FormatError as exc:
+        raise ConfigError(f"{exc} (run: synthgen verify {args.dir})") from None
+    print(result)
+    return 0
+
+
 def _add_lazy(sub, name: str, help_text: str, module: str, add: str, run: str) -> None:
     """A subcommand whose arguments and implementation live in an optional module."""
     p = sub.add_parser(name, help=help_text, add_help=False)
     p.set_defaults(func=None, lazy=(module, add, run, name, help_text))
 
 
-COMMANDS: list[Callable] = [_add_render]
+COMMANDS: list[Callable] = [_add_render, _add_verify, _add_inspect, _add_export]
 LAZY = [
     ("train", "train the depth cGAN", "training.cli", "add_train_args", "run_train"),
     ("evaluate", "evaluate a depth checkpoint", "training.cli", "add_evaluate_args", "run_evaluate"),

@@ -80,13 +80,29 @@ def frame_key(sequence: int, frame: int) -> str:
 
 # --------------------------------------------------------------------------- atomic writes
 
-def _atomic_write(path: Path, write: Any, suffix: str) -> None:
-    """Call ``write(tmp_path)`` then rename onto ``path`` (same directory, so atomic)."""
+def _default_file_mode() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
+_FILE_MODE = _default_file_mode()   # mkstemp creates 0600 files; datasets are meant to be shared
+
+
+def atomic_write(path: str | os.PathLike, write: Any, suffix: str | None = None) -> None:
+    """Call ``write(tmp_path)`` then rename onto ``path`` (same directory, so atomic).
+
+    The temporary file gets the usual permissions (0666 minus the umask), and is
+    removed if ``write`` fails.
+    """
+    path = Path(path)
+    suffix = path.suffix if suffix is None else suffix
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{suffix}", dir=path.parent)
     os.close(fd)
     try:
         write(tmp)
+        os.chmod(tmp, _FILE_MODE)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -94,15 +110,23 @@ def _atomic_write(path: Path, write: Any, suffix: str) -> None:
         raise
 
 
+def write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically."""
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as f:
+            f.write(data)
+
+    atomic_write(path, write)
+
+
+def write_text(path: str | os.PathLike, text: str) -> None:
+    """Write UTF-8 ``text`` to ``path`` atomically."""
+    write_bytes(path, text.encode("utf-8"))
+
+
 def write_json(path: str | os.PathLike, data: Any) -> None:
     """Write ``data`` as indented JSON, atomically."""
-    text = json.dumps(data, indent=1, sort_keys=False, allow_nan=False, default=_json_default)
-
-    def write(tmp: str) -> None:
-        with open(tmp, "w") as f:
-            f.write(text + "\n")
-
-    _atomic_write(Path(path), write, ".json")
+    write_text(path, json.dumps(data, indent=1, allow_nan=False, default=_json_default) + "\n")
 
 
 def _json_default(obj: Any) -> Any:
@@ -131,7 +155,7 @@ def write_png(path: str | os.PathLike, image: np.ndarray) -> None:
         if not cv2.imwrite(tmp, image, [cv2.IMWRITE_PNG_COMPRESSION, 3]):
             raise OSError(f"could not write {path}")
 
-    _atomic_write(Path(path), write, ".png")
+    atomic_write(Path(path), write, ".png")
 
 
 def write_depth_exr(path: str | os.PathLike, depth: np.ndarray) -> None:
@@ -148,7 +172,7 @@ def write_depth_exr(path: str | os.PathLike, depth: np.ndarray) -> None:
         with OpenEXR.File(header, {"Z": depth}) as f:
             f.write(tmp)
 
-    _atomic_write(Path(path), write, ".exr")
+    atomic_write(Path(path), write, ".exr")
 
 
 # --------------------------------------------------------------------------- reading
@@ -302,13 +326,8 @@ def read_manifest(root: str | os.PathLike) -> list[dict[str, Any]]:
 
 def rewrite_manifest(root: str | os.PathLike, entries: list[dict[str, Any]]) -> None:
     """Replace ``manifest.jsonl`` atomically with ``entries``."""
-    text = "".join(json.dumps(e, separators=(",", ":"), default=_json_default) + "\n" for e in entries)
-
-    def write(tmp: str) -> None:
-        with open(tmp, "w") as f:
-            f.write(text)
-
-    _atomic_write(Path(root) / MANIFEST_FILE, write, ".jsonl")
+    write_text(Path(root) / MANIFEST_FILE,
+               "".join(json.dumps(e, separators=(",", ":"), default=_json_default) + "\n" for e in entries))
 
 
 def iter_frame_keys(root: str | os.PathLike) -> Iterator[tuple[int, int]]:

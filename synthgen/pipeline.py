@@ -130,8 +130,16 @@ def render_sequence(job: _Job, seq: int, backend, scene=None,
     frames = job.todo(seq)
     if not frames:
         return 0, 0
-    scene = scene if scene is not None else job.scene(seq)
-    fmt.write_json(fmt.sequence_dir(job.out, seq) / fmt.SCENE_FILE, scene.to_dict())
+    saved = fmt.sequence_dir(job.out, seq) / fmt.SCENE_FILE
+    if len(frames) < job.config.frames and saved.exists():
+        # finishing a sequence: continue the saved scene, so new frames match the finished ones
+        # even if the sampling code changed in between
+        from .scene import Scene
+
+        scene = Scene.from_dict(fmt.read_json(saved))
+    else:
+        scene = scene if scene is not None else job.scene(seq)
+        fmt.write_json(saved, scene.to_dict())
     geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[frames[0]])]
     backend.build(scene, scene.geometry(), geometry)
     rendered = visible_sum = 0

@@ -256,6 +256,10 @@ def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, 
     of view keep their full ranges; otherwise the one that sees most.
     Candidates standing inside a prop's footprint are skipped.
     """
+    if ranges.get("mode", "cctv") == "handheld":
+        from .camera import sample_handheld_camera
+
+        return sample_handheld_camera(width, height, ranges, rng)
     target_poly = np.asarray(ranges["target"], dtype=float)
     in_target = people_xy[points_in_polygon(people_xy, target_poly)] if len(people_xy) else people_xy
     best, best_score = None, -1.0
@@ -395,8 +399,8 @@ def _ground_colors(xy: np.ndarray, material: str, rng: np.random.Generator) -> n
     phase = rng.uniform(0, 2 * np.pi, size=4)
     wave = (np.sin(xy[:, 0] * 0.21 + phase[0]) * np.cos(xy[:, 1] * 0.17 + phase[1])
             + 0.5 * np.sin(xy[:, 0] * 0.57 + xy[:, 1] * 0.43 + phase[2]))
-    jitter = rng.normal(0, 0.04, size=(len(xy), 1))
-    return np.clip(base[None, :] * (1.0 + 0.12 * wave[:, None] + jitter), 0, 1)
+    jitter = rng.normal(0, 0.06, size=(len(xy), 1))
+    return np.clip(base[None, :] * (1.0 + 0.22 * wave[:, None] + jitter), 0, 1)
 
 
 def _polygon_mesh(poly: np.ndarray, z: float) -> trimesh.Trimesh | None:

@@ -261,7 +261,7 @@ class CyclesBackend:
             obj.rotation_euler = mathutils.Vector((-direction).tolist()).to_track_quat("-Z", "Y").to_euler()
             s.collection.objects.link(obj)
         # exposure: twilight and night are darker scenes; CCTV auto-exposure brightens them
-        s.view_settings.exposure = float(np.interp(elevation, [-12.0, -4.0, 2.0, 10.0], [1.6, 1.4, 0.6, -0.3]))
+        s.view_settings.exposure = float(np.interp(elevation, [-12.0, -4.0, 2.0, 10.0], [1.6, 2.0, 0.8, -0.3]))
         s.view_settings.look = "AgX - Medium High Contrast"
 
     def _mast_light(self, s, camera, elevation: float) -> None:
@@ -306,8 +306,9 @@ class CyclesBackend:
             mesh.vertices.foreach_set("co", np.ascontiguousarray(person.vertices, dtype=np.float32).ravel())
             mesh.update()
         s = bpy.context.scene
-        rgb = self._render_rgb(s)
-        depth, index = self._render_ground_truth(s)
+        with _quiet():   # Cycles probes GPU libraries (and logs about it) on first use of settings
+            rgb = self._render_rgb(s)
+            depth, index = self._render_ground_truth(s)
         sky = index <= 0
         depth = np.where(sky | (depth >= _CYCLES_NO_HIT), np.inf, depth).astype(np.float32)
         index = np.clip(index, 0, len(self._index_instance) - 1)
@@ -331,8 +332,7 @@ class CyclesBackend:
         settings.color_mode = "RGB"
         settings.color_depth = "8"
         s.render.filepath = os.path.join(self.tmp, "rgb.png")
-        with _quiet():
-            bpy.ops.render.render(write_still=True)
+        bpy.ops.render.render(write_still=True)
         image = cv2.imread(s.render.filepath, cv2.IMREAD_COLOR)
         return np.ascontiguousarray(image[..., ::-1])
 
@@ -350,8 +350,7 @@ class CyclesBackend:
         settings.color_depth = "32"
         settings.exr_codec = "ZIP"
         s.render.filepath = os.path.join(self.tmp, "gt.exr")
-        with _quiet():
-            bpy.ops.render.render(write_still=True)
+        bpy.ops.render.render(write_still=True)
         layer = s.view_layers[0].name
         with OpenEXR.File(s.render.filepath) as f:
             channels = {name: ch.pixels for part in f.parts for name, ch in part.channels.items()}
