@@ -22,5 +22,5 @@ if ! .venv/bin/python -c 'import torch' 2>/dev/null; then
     "${PIP[@]}" "torch==2.13.0"
 fi
 echo "installing synthgen and its dependencies"
-"${PIP[@]}" -e ".[train,test]"
+"${PIP[@]}" -e ".[train,test,ray]"
 .venv/bin/python -c 'import synthgen, bpy, cv2, OpenEXR, torch; print("synthgen", synthgen.__version__, "ready in .venv")'

@@ -46,6 +46,8 @@ def _add_render(sub) -> None:
     p.add_argument("--resume", action="store_true", help="finish an interrupted dataset in --out")
     p.add_argument("--workers", type=int, default=1,
                    help="worker processes, each with its own Blender (output does not depend on it)")
+    p.add_argument("--ray", default=None, metavar="ADDRESS",
+                   help="render on a Ray cluster: its address, 'auto' or 'local' (pip install -e .[ray])")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run_render)
 
@@ -62,7 +64,7 @@ def _run_render(args: argparse.Namespace) -> int:
         fps=args.fps, resolution=parse_resolution(args.resolution), samples=args.samples, seed=args.seed,
         out=args.out, roi_max_depth=args.roi_max_depth, backend=args.backend,
         site=Site(args.latitude, args.longitude, args.date, args.timezone),
-        overwrite=args.overwrite, resume=args.resume, workers=args.workers)
+        overwrite=args.overwrite, resume=args.resume, workers=args.workers, ray=args.ray)
     _check_timezone(args.timezone)
     from .pipeline import render_dataset
 
@@ -185,7 +187,31 @@ def _add_lazy(sub, name: str, help_text: str, module: str, add: str, run: str) -
     p.set_defaults(func=None, lazy=(module, add, run, name, help_text))
 
 
-COMMANDS: list[Callable] = [_add_render, _add_verify, _add_inspect, _add_export]
+def _add_preview(sub) -> None:
+    p = sub.add_parser("preview", help="animated preview of a sequence (RGB beside depth)",
+                       description="Write a GIF or MP4 of one sequence: RGB beside colourized depth.")
+    p.add_argument("dir", help="dataset folder")
+    p.add_argument("--sequence", type=int, default=0)
+    p.add_argument("--out", default=None, help="a .gif or .mp4 (default: DIR/preview_SSSS.gif)")
+    p.add_argument("--fps", type=float, default=None, help="default: the dataset's frame rate")
+    p.add_argument("--max-frames", type=int, default=None)
+    p.set_defaults(func=_run_preview)
+
+
+def _run_preview(args: argparse.Namespace) -> int:
+    from .format import FormatError
+    from .preview import PreviewError, write_preview
+
+    out = args.out or f"{args.dir}/preview_{args.sequence:04d}.gif"
+    try:
+        path = write_preview(args.dir, out, args.sequence, args.fps, args.max_frames)
+    except (FormatError, PreviewError) as exc:
+        raise ConfigError(str(exc)) from None
+    print(f"wrote {path}")
+    return 0
+
+
+COMMANDS: list[Callable] = [_add_render, _add_verify, _add_inspect, _add_export, _add_preview]
 LAZY = [
     ("train", "train the depth cGAN", "training.cli", "add_train_args", "run_train"),
     ("evaluate", "evaluate a depth checkpoint", "training.cli", "add_evaluate_args", "run_evaluate"),
@@ -218,7 +244,10 @@ def _dispatch_lazy(args: argparse.Namespace, argv: Sequence[str]) -> int:
     parser = _Parser(prog=f"synthgen {name}", description=help_text)
     getattr(module, add)(parser)
     sub_args = parser.parse_args(list(argv)[list(argv).index(name) + 1:])
-    return int(getattr(module, run)(sub_args) or 0)
+    runner = getattr(module, run)
+    if hasattr(module, "run_command"):   # prints the module's own usage errors as one line, exit 2
+        return int(module.run_command(runner, sub_args))
+    return int(runner(sub_args) or 0)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

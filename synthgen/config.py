@@ -64,6 +64,9 @@ class RenderConfig:
     workers : int
         Worker processes, each with its own Blender; sequences are the work units.
         The output does not depend on it.
+    ray : str or None
+        Ray cluster address (``auto`` = the running cluster, ``local`` = start one on
+        this machine).
     """
 
     crowd: int | None = None
@@ -82,6 +85,7 @@ class RenderConfig:
     overwrite: bool = False
     resume: bool = False
     workers: int = 1
+    ray: str | None = None
 
     def hour_range(self) -> tuple[float, float]:
         """Parsed ``hours``."""
@@ -121,7 +125,7 @@ class RenderConfig:
         """JSON-safe resolved config (what ``dataset.json`` records)."""
         d = dataclasses.asdict(self)
         d["resolution"] = list(self.resolution)
-        for transient in ("overwrite", "resume", "out", "workers"):
+        for transient in ("overwrite", "resume", "out", "workers", "ray"):
             d.pop(transient)
         return d
 

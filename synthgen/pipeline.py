@@ -201,13 +201,17 @@ def render_dataset(config: RenderConfig, progress: bool = True,
         totals["rendered"] += 1
         totals["visible"] += visible
         bar.update(1)
-        bar.set_postfix_str(f"seq {seq} frame {frame}")
+        bar.set_postfix_str(f"seq {seq}" + (f" frame {frame}" if frame >= 0 else ""))
         if on_frame is not None:
             on_frame(seq, frame)
 
     start = time.perf_counter()
     try:
-        if config.workers > 1 and len(tasks) > 1:
+        if config.ray:
+            from .distributed import render_ray
+
+            render_ray(job, tasks, config.ray, report)
+        elif config.workers > 1 and len(tasks) > 1:
             from .parallel import render_parallel
 
             render_parallel(job, tasks, config.workers, report)

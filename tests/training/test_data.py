@@ -1,0 +1,75 @@
+"""DepthDataset: shapes, nearest-neighbour depth, masks, seeded augmentation, bad folders."""
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from synthgen import open_dataset  # noqa: E402
+
+from training.data import (DepthDataset, DepthSample, SynthgenSource, epoch_batches,  # noqa: E402
+                           resize_sample)
+from training.encoding import DepthEncoding  # noqa: E402
+from training.errors import UsageError  # noqa: E402
+
+
+def test_items(fake_data):
+    src = SynthgenSource(fake_data)
+    assert len(src) == 4 and src.roi_max_depth == 20.0
+    enc = DepthEncoding("linear", src.roi_max_depth)
+    item = DepthDataset(src, 32, enc)[0]
+    assert item["rgb"].shape == (3, 32, 32) and item["rgb"].dtype == torch.float32
+    assert -1.0 <= item["rgb"].min() and item["rgb"].max() <= 1.0
+    assert item["depth"].shape == item["mask"].shape == item["depth_m"].shape == (1, 32, 32)
+    assert set(item["mask"].unique().tolist()) <= {0.0, 1.0}
+    m = item["mask"].bool()
+    # sky and beyond-ROI pixels are out of the mask and encode to +1
+    dm = item["depth_m"]
+    assert torch.isinf(dm).any() and not m[torch.isinf(dm)].any()
+    assert (dm[m] <= 20.0).all() and (item["depth"][~m] == 1.0).all()
+    torch.testing.assert_close(enc.decode(item["depth"][m]), dm[m])
+
+
+def test_nearest_resize_never_invents_depth(fake_data8):
+    frame = open_dataset(fake_data8).frames()[0]
+    s = DepthSample(frame.rgb, frame.depth, frame.roi > 0, frame.key)
+    for mode in ("squash", "crop"):
+        r = resize_sample(s, 32, mode)
+        assert r.depth.shape == (32, 32) and r.rgb.shape == (32, 32, 3)
+        assert set(np.unique(r.depth)) <= set(np.unique(s.depth))  # only copied values (incl. +inf)
+        assert np.isinf(r.depth).any()
+        assert not (r.valid & ~np.isfinite(r.depth)).any()
+
+
+def test_augmentation_is_seeded(fake_data):
+    src = SynthgenSource(fake_data)
+    enc = DepthEncoding("linear", 20.0)
+    ds = DepthDataset(src, 64, enc, flip_horizontal=True, augment=True, seed=3)
+    a, b = ds[(5, 2)], ds[(5, 2)]
+    torch.testing.assert_close(a["rgb"], b["rgb"], rtol=0, atol=0)
+    plain = DepthDataset(src, 64, enc)[2]["rgb"]
+    flipped = [not torch.equal(ds[(e, 2)]["rgb"], plain) for e in range(12)]
+    assert any(flipped) and not all(flipped)
+    for e in range(12):  # a flip is a flip of RGB, depth and mask together
+        it = ds[(e, 2)]
+        if not torch.equal(it["rgb"], plain):
+            torch.testing.assert_close(it["rgb"], plain.flip(-1))
+
+
+def test_epoch_batches_deterministic():
+    a = epoch_batches(10, 4, seed=1, epoch=2)
+    assert a == epoch_batches(10, 4, seed=1, epoch=2) and [len(b) for b in a] == [4, 4, 2]
+    assert sorted(i for b in a for _, i in b) == list(range(10))
+    assert a != epoch_batches(10, 4, seed=1, epoch=3)
+
+
+def test_bad_folders(tmp_path):
+    with pytest.raises(UsageError, match="no such directory"):
+        SynthgenSource(tmp_path / "nope")
+    with pytest.raises(UsageError, match="not a synthgen dataset"):
+        SynthgenSource(tmp_path)
+    from synthgen import format as fmt
+
+    fmt.write_json(tmp_path / fmt.DATASET_FILE, fmt.dataset_header({}, 20.0))
+    with pytest.raises(UsageError, match="no completed frame"):
+        SynthgenSource(tmp_path)

@@ -1,0 +1,258 @@
+"""Data loading: a generic depth "sample structure" and a torch ``Dataset`` over it.
+
+Any source of (RGB, metric depth, valid mask) triples plugs in through
+:class:`SampleSource` (``__len__`` + ``load(i) -> DepthSample``);
+:class:`SynthgenSource` reads synthgen datasets with ``synthgen.open_dataset``.
+A real-data loader (NYU, ...) only has to provide the same two methods.
+
+:class:`DepthDataset` resizes to the training size (area/bilinear for RGB,
+nearest for depth and masks, so depth is never interpolated across sky/inf or
+object edges), applies the seeded flips and encodes depth.  Augmentation is
+drawn from ``(seed, epoch, index)``, so the result does not depend on worker
+processes or on where a resumed run restarts.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol, Sequence
+
+import cv2
+import numpy as np
+import torch
+from torch.utils.data import Dataset
+
+from .encoding import DepthEncoding
+from .errors import UsageError
+
+
+@dataclass
+class DepthSample:
+    """One RGB-D training/evaluation sample at its native resolution.
+
+    Attributes
+    ----------
+    rgb : (H, W, 3) uint8
+        sRGB image.
+    depth : (H, W) float32
+        Metres; +inf (or NaN) where there is no value (sky).
+    valid : (H, W) bool
+        Pixels with usable ground truth (synthgen: the ROI pass).
+    key : str
+        Identifier (synthgen: ``"SSSS/FFFFFF"``).
+    """
+
+    rgb: np.ndarray
+    depth: np.ndarray
+    valid: np.ndarray
+    key: str = ""
+
+
+class SampleSource(Protocol):
+    """Anything that yields :class:`DepthSample` by index."""
+
+    def __len__(self) -> int: ...
+
+    def load(self, index: int) -> DepthSample: ...
+
+
+class SynthgenSource:
+    """A synthgen dataset folder as a :class:`SampleSource`.
+
+    Parameters
+    ----------
+    root : path-like
+        Dataset folder (``dataset.json`` + ``manifest.jsonl`` + ``sequences/``).
+
+    Raises
+    ------
+    UsageError
+        Missing folder, not a synthgen dataset, or no completed frame.
+    """
+
+    def __init__(self, root: str | os.PathLike) -> None:
+        from synthgen import open_dataset
+        from synthgen.format import FormatError
+
+        root = Path(root)
+        if not root.exists():
+            raise UsageError(f"data {root}: no such directory")
+        if not root.is_dir():
+            raise UsageError(f"data {root}: not a directory")
+        try:
+            self.dataset = open_dataset(root)
+        except FormatError as exc:
+            raise UsageError(f"data {root}: not a synthgen dataset ({exc})") from None
+        self.root = root
+        self.frames = self.dataset.frames()
+        if not self.frames:
+            raise UsageError(f"data {root}: the dataset has no completed frame (empty manifest)")
+
+    @property
+    def roi_max_depth(self) -> float:
+        """Metres (from ``dataset.json``)."""
+        return self.dataset.roi_max_depth
+
+    def __len__(self) -> int:
+        return len(self.frames)
+
+    def load(self, index: int) -> DepthSample:
+        """Read frame ``index``: RGB, depth (metres), valid = ROI pass & finite depth."""
+        from synthgen.format import FormatError
+
+        frame = self.frames[index]
+        try:
+            rgb, depth, roi = frame.rgb, frame.depth, frame.roi
+        except FormatError as exc:
+            raise UsageError(f"data {self.root}: frame {frame.key}: {exc}") from None
+        finally:
+            frame.release()  # keep memory flat: Frame caches every pass it reads
+        with np.errstate(invalid="ignore"):
+            valid = (roi > 0) & np.isfinite(depth) & (depth > 0)
+        return DepthSample(rgb=rgb, depth=depth, valid=valid, key=frame.key)
+
+
+# ---------------------------------------------------------------------------- resizing
+
+def _resize_rgb(rgb: np.ndarray, w: int, h: int) -> np.ndarray:
+    shrink = w < rgb.shape[1] or h < rgb.shape[0]
+    return cv2.resize(rgb, (w, h), interpolation=cv2.INTER_AREA if shrink else cv2.INTER_LINEAR)
+
+
+def _resize_nearest(a: np.ndarray, w: int, h: int) -> np.ndarray:
+    # NEAREST_EXACT samples pixel centres (plain NEAREST is shifted by half a pixel);
+    # it copies values, so +inf stays +inf and no depth is invented at edges.
+    if a.dtype == bool:
+        return cv2.resize(a.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST_EXACT).astype(bool)
+    return cv2.resize(a, (w, h), interpolation=cv2.INTER_NEAREST_EXACT)
+
+
+def resize_sample(sample: DepthSample, size: int, mode: str = "squash",
+                  rng: np.random.Generator | None = None) -> DepthSample:
+    """Bring a sample to ``size`` x ``size``.
+
+    Parameters
+    ----------
+    sample : DepthSample
+    size : int
+    mode : {"squash", "crop"}
+        ``squash``: resize the whole image (aspect not kept, like ``predict``);
+        ``crop``: resize the shorter side to ``size`` then crop.
+    rng : numpy Generator, optional
+        ``crop`` mode: random crop offset from it; None: centre crop.
+
+    Returns
+    -------
+    DepthSample with (size, size) arrays; depth still in metres.
+    """
+    h, w = sample.depth.shape
+    if mode == "squash":
+        nw = nh = size
+    elif mode == "crop":
+        s = size / min(h, w)
+        nw, nh = max(size, int(round(w * s))), max(size, int(round(h * s)))
+    else:
+        raise ValueError(f"resize mode {mode!r}")
+    rgb = _resize_rgb(sample.rgb, nw, nh)
+    depth = _resize_nearest(np.ascontiguousarray(sample.depth, dtype=np.float32), nw, nh)
+    valid = _resize_nearest(sample.valid, nw, nh)
+    if (nh, nw) != (size, size):
+        dy, dx = nh - size, nw - size
+        y0, x0 = (int(rng.integers(0, dy + 1)), int(rng.integers(0, dx + 1))) if rng is not None else (dy // 2, dx // 2)
+        rgb, depth, valid = (a[y0:y0 + size, x0:x0 + size] for a in (rgb, depth, valid))
+    return DepthSample(np.ascontiguousarray(rgb), np.ascontiguousarray(depth), np.ascontiguousarray(valid),
+                       sample.key)
+
+
+def rgb_to_tensor(rgb: np.ndarray) -> torch.Tensor:
+    """(H, W, 3) uint8 -> (3, H, W) float32 in [-1, 1]."""
+    return torch.from_numpy(np.ascontiguousarray(rgb.transpose(2, 0, 1))).float().div_(127.5).sub_(1.0)
+
+
+def to_tensors(sample: DepthSample, encoding: DepthEncoding) -> dict[str, Any]:
+    """Tensors of an already-resized sample (see :class:`DepthDataset` for the keys)."""
+    mask = sample.valid & encoding.valid(sample.depth)  # beyond max_depth / sky: out of every loss
+    return {
+        "rgb": rgb_to_tensor(sample.rgb),
+        "depth": torch.from_numpy(encoding.encode(sample.depth)[None]),
+        "mask": torch.from_numpy(mask[None].astype(np.float32)),
+        "depth_m": torch.from_numpy(np.ascontiguousarray(sample.depth, dtype=np.float32)[None]),
+        "key": sample.key,
+    }
+
+
+class DepthDataset(Dataset):
+    """torch ``Dataset`` of resized, encoded samples.
+
+    Parameters
+    ----------
+    source : SampleSource
+    size : int
+        Output S.
+    encoding : DepthEncoding
+    resize_mode : {"squash", "crop"}
+    flip_horizontal, flip_vertical : bool
+        Random flips (p = 0.5 each) when ``augment``.
+    augment : bool
+        Training mode: flips and random crops.  Needs ``(epoch, index)`` keys.
+    seed : int
+
+    Items
+    -----
+    ``ds[i]`` (no augmentation) or ``ds[(epoch, i)]`` (augmentation from
+    ``(seed, epoch, i)``) -> dict:
+
+    * ``rgb``: (3, S, S) float32 in [-1, 1]
+    * ``depth``: (1, S, S) float32 encoded in [-1, 1]
+    * ``mask``: (1, S, S) float32 0/1, valid (ROI) and representable by the encoding
+    * ``depth_m``: (1, S, S) float32 metres (+inf for sky)
+    * ``key``: str, ``index``: int
+    """
+
+    def __init__(self, source: SampleSource, size: int, encoding: DepthEncoding, resize_mode: str = "squash",
+                 flip_horizontal: bool = True, flip_vertical: bool = False, augment: bool = False,
+                 seed: int = 0) -> None:
+        self.source, self.size, self.encoding = source, size, encoding
+        self.resize_mode, self.flip_h, self.flip_v = resize_mode, flip_horizontal, flip_vertical
+        self.augment, self.seed = augment, seed
+
+    def __len__(self) -> int:
+        return len(self.source)
+
+    def __getitem__(self, item: int | tuple[int, int]) -> dict[str, Any]:
+        epoch, index = item if isinstance(item, tuple) else (None, item)
+        rng = np.random.default_rng([self.seed, epoch, index]) if (self.augment and epoch is not None) else None
+        s = resize_sample(self.source.load(index), self.size, self.resize_mode, rng)
+        if rng is not None:
+            # Always draw both, so enabling one flip does not change the other's stream.
+            fh, fv = rng.random() < 0.5, rng.random() < 0.5
+            if self.flip_h and fh:
+                s = DepthSample(s.rgb[:, ::-1], s.depth[:, ::-1], s.valid[:, ::-1], s.key)
+            if self.flip_v and fv:
+                s = DepthSample(s.rgb[::-1], s.depth[::-1], s.valid[::-1], s.key)
+            s = DepthSample(*(np.ascontiguousarray(a) for a in (s.rgb, s.depth, s.valid)), s.key)
+        out = to_tensors(s, self.encoding)
+        out["index"] = index
+        return out
+
+
+def epoch_batches(n: int, batch_size: int, seed: int, epoch: int) -> list[list[tuple[int, int]]]:
+    """Deterministic data order of one epoch, as batches of ``(epoch, index)`` items.
+
+    The permutation depends only on ``(seed, epoch)`` - this *is* the data-order
+    generator, so a resumed run needs only the epoch and the position within it.
+    The last batch may be smaller.
+    """
+    order = np.random.default_rng([seed, epoch, 7]).permutation(n)
+    return [[(epoch, int(i)) for i in order[k:k + batch_size]] for k in range(0, n, batch_size)]
+
+
+def collate(items: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Stack tensors, keep lists for ``key``/``index``."""
+    out: dict[str, Any] = {}
+    for k in items[0]:
+        vals = [it[k] for it in items]
+        out[k] = torch.stack(vals) if torch.is_tensor(vals[0]) else vals
+    return out

@@ -1,0 +1,139 @@
+"""Prediction and evaluation with a trained generator (at each image's native resolution)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, Sequence
+
+import cv2
+import numpy as np
+import torch
+
+from .data import SampleSource, _resize_nearest, _resize_rgb, rgb_to_tensor
+from .metrics import MetricAccumulator
+from .models import Pix2PixModel
+
+
+class Predictor:
+    """Metric depth from RGB with a checkpoint's generator.
+
+    Parameters
+    ----------
+    checkpoint : path-like
+    device : str, optional
+        Overrides the checkpoint's ``device``.
+
+    Attributes
+    ----------
+    size : int
+        Model input size S.
+    encoding : DepthEncoding
+        The encoding the model was trained with (inverted by :meth:`predict`).
+    """
+
+    def __init__(self, checkpoint: str | os.PathLike, device: str | None = None) -> None:
+        self.model, ckpt = Pix2PixModel.load(checkpoint, is_train=False, device=device)
+        self.model.eval()
+        self.cfg, self.encoding, self.size = self.model.cfg, self.model.encoding, self.model.cfg.size
+        self.epoch = int(ckpt.get("epoch", 0))
+
+    @torch.no_grad()
+    def predict(self, rgb: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
+        """Depth in metres for one image of any size.
+
+        The image is resized to S x S, the prediction decoded and resized back
+        (bilinear: the predicted depth is finite and smooth).
+
+        Parameters
+        ----------
+        rgb : (H, W, 3) uint8
+        mask : (H, W) bool, optional
+            Gate input (synthgen ROI); None -> all ones (real photos).
+
+        Returns
+        -------
+        (H, W) float32 metres in [encoding.lower, encoding.max_depth]
+        """
+        h, w = rgb.shape[:2]
+        x = rgb_to_tensor(_resize_rgb(rgb, self.size, self.size))[None]
+        gate = None
+        if mask is not None and self.cfg.use_roi_mask:
+            m = _resize_nearest(np.asarray(mask, dtype=bool), self.size, self.size)
+            gate = torch.from_numpy(m.astype(np.float32))[None, None]
+        enc = self.model.predict_encoded(x, gate)[0, 0].float().cpu().numpy()
+        depth = self.encoding.decode(enc)
+        if (h, w) != depth.shape:
+            depth = cv2.resize(depth, (w, h), interpolation=cv2.INTER_LINEAR)
+        return depth.astype(np.float32)
+
+
+def evaluate(predictor: Predictor, source: SampleSource, mask_mode: str = "roi", *, eigen_crop: bool = False,
+             median_scaling: bool = False, min_depth: float = 1e-3, max_depth: float | None = None,
+             limit: int | None = None, progress: bool = True) -> dict[str, Any]:
+    """Metrics of ``predictor`` on ``source`` at native resolution, valid (ROI) pixels only.
+
+    Parameters
+    ----------
+    mask_mode : {"roi", "ones"}
+        Gate input: the sample's valid mask (synthetic data has one) or all ones
+        (what a real photo gets).  The metric mask is always the valid mask.
+    min_depth, max_depth : float
+        Metric caps; ``max_depth`` None -> the model's encoding max_depth.
+    limit : int, optional
+        Evaluate only the first ``limit`` samples.
+
+    Returns
+    -------
+    dict with ``metrics`` (means, ``n_images``, ``n_skipped``), ``per_image``
+    (``{key: metrics}``) and ``settings``.
+    """
+    from tqdm import tqdm
+
+    max_depth = predictor.encoding.max_depth if max_depth is None else max_depth
+    acc = MetricAccumulator(min_depth=min_depth, max_depth=max_depth, eigen_crop=eigen_crop,
+                            median_scaling=median_scaling)
+    n = len(source) if limit is None else min(limit, len(source))
+    per_image: dict[str, Any] = {}
+    for i in tqdm(range(n), desc="evaluate", disable=not progress, leave=False):
+        s = source.load(i)
+        pred = predictor.predict(s.rgb, s.valid if mask_mode == "roi" else None)
+        per_image[s.key or str(i)] = acc.add(pred, s.depth, s.valid)
+    return {"metrics": acc.summary(), "per_image": per_image,
+            "settings": {"mask": mask_mode, "eigen_crop": eigen_crop, "median_scaling": median_scaling,
+                         "min_depth": min_depth, "max_depth": max_depth, "size": predictor.size,
+                         "encoding": predictor.encoding.to_dict(), "epoch": predictor.epoch}}
+
+
+def read_image(path: str | os.PathLike) -> np.ndarray | None:
+    """(H, W, 3) uint8 RGB, or None if unreadable (any format OpenCV decodes)."""
+    img = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    return None if img is None else np.ascontiguousarray(img[..., ::-1])
+
+
+def output_stems(paths: Sequence[str | os.PathLike]) -> list[str]:
+    """File stems for outputs, de-duplicated (``a``, ``a_1``, ...)."""
+    seen: dict[str, int] = {}
+    stems = []
+    for p in paths:
+        stem = Path(p).stem
+        k = seen.get(stem, 0)
+        seen[stem] = k + 1
+        stems.append(stem if k == 0 else f"{stem}_{k}")
+    return stems
+
+
+def save_json_atomic(path: str | os.PathLike, data: Any) -> None:
+    """JSON written atomically via synthgen's writer; NaN / inf become null (strict JSON)."""
+    from synthgen.format import write_json
+
+    def clean(v: Any) -> Any:
+        if isinstance(v, dict):
+            return {str(k): clean(x) for k, x in v.items()}
+        if isinstance(v, (list, tuple)):
+            return [clean(x) for x in v]
+        if isinstance(v, float) and not np.isfinite(v):
+            return None
+        return v
+
+    write_json(path, clean(data))

@@ -1,0 +1,286 @@
+"""The training loop: deterministic, resumable, with CSV/PNG logs and sample grids.
+
+Run folder layout::
+
+    RUN/losses.csv                    epoch, step, losses, learning rates (one row per log_every steps)
+    RUN/losses.png                    loss curves (redrawn every epoch)
+    RUN/samples/epoch_NNNN.png        RGB | GT depth | predicted depth | ROI, one row per sample frame
+    RUN/checkpoints/latest.pt         full state, written atomically (tmp + os.replace)
+    RUN/checkpoints/epoch_NNNN.pt     every save_epoch_freq epochs
+    RUN/config.json                   the resolved config and depth encoding
+
+Exact resume: the checkpoint holds the weights, the optimizer and scheduler
+states, the loop position (epoch, batch within it, global step) and the RNG
+states of python, numpy and torch.  The data order of an epoch is a pure
+function of (seed, epoch) and the augmentation of a sample of (seed, epoch,
+index), so a run resumed from any checkpoint replays exactly the steps an
+uninterrupted run would take, and ends with identical weights (on CPU).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import random
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+import torch
+from torch.utils.data import DataLoader
+
+from .config import TrainConfig
+from .data import DepthDataset, SynthgenSource, collate, epoch_batches
+from .encoding import DepthEncoding
+from .errors import UsageError
+from .models import Pix2PixModel, read_checkpoint
+from .viz import colourize_depth, make_grid, mask_to_rgb, plot_losses
+
+#: Fields that may differ between a checkpoint's config and a resumed run (they
+#: change neither the model nor the data stream; ``n_epochs*`` extend or shorten training).
+RESUMABLE_FIELDS = frozenset({"n_epochs", "n_epochs_decay", "checkpoint_every", "save_epoch_freq",
+                              "num_workers", "log_every", "n_grid_samples", "device"})
+
+CSV_COLUMNS = ["epoch", "step", "G_GAN", "G_L1", "D_real", "D_fake", "lr_G", "lr_D"]
+
+
+@dataclass
+class TrainResult:
+    """What :func:`train` did.
+
+    Attributes
+    ----------
+    run_dir : Path
+    checkpoint : Path
+        ``RUN/checkpoints/latest.pt``.
+    epochs : int
+        Completed epochs.
+    steps : int
+        Global optimisation steps.
+    losses : dict
+        Losses of the last step.
+    """
+
+    run_dir: Path
+    checkpoint: Path
+    epochs: int
+    steps: int
+    losses: dict[str, float]
+
+
+def latest_checkpoint(run_dir: str | os.PathLike) -> Path:
+    """``RUN/checkpoints/latest.pt``."""
+    return Path(run_dir) / "checkpoints" / "latest.pt"
+
+
+def peek_config(checkpoint: str | os.PathLike) -> TrainConfig:
+    """The config stored in a checkpoint (memory-mapped load: cheap for large files)."""
+    path = Path(checkpoint)
+    if not path.is_file():
+        raise UsageError(f"checkpoint {path}: no such file")
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=True, mmap=True)
+        return TrainConfig.from_dict(ckpt["config"], f"{path} config")
+    except UsageError:
+        raise
+    except Exception:
+        return TrainConfig.from_dict(read_checkpoint(path)["config"], f"{path} config")
+
+
+# ----------------------------------------------------------------------------- RNG state
+
+def get_rng_state() -> dict[str, Any]:
+    """python / numpy / torch (and CUDA) global RNG states, as checkpoint-safe plain types."""
+    np_state = np.random.get_state()
+    state = {"python": random.getstate(),
+             "numpy": [np_state[0], np_state[1].tolist(), int(np_state[2]), int(np_state[3]), float(np_state[4])],
+             "torch": torch.get_rng_state()}
+    if torch.cuda.is_available():
+        state["cuda"] = torch.cuda.get_rng_state_all()
+    return state
+
+
+def set_rng_state(state: dict[str, Any]) -> None:
+    """Inverse of :func:`get_rng_state`."""
+    v, internal, gauss = state["python"]
+    random.setstate((v, tuple(internal), gauss))
+    name, keys, pos, has_gauss, cached = state["numpy"]
+    np.random.set_state((name, np.asarray(keys, dtype=np.uint32), pos, has_gauss, cached))
+    torch.set_rng_state(state["torch"])
+    if "cuda" in state and torch.cuda.is_available():
+        torch.cuda.set_rng_state_all(state["cuda"])
+
+
+def seed_everything(seed: int) -> None:
+    """Seed python, numpy and torch."""
+    random.seed(seed)
+    np.random.seed(seed % 2 ** 32)
+    torch.manual_seed(seed)
+
+
+# ----------------------------------------------------------------------------- logging
+
+def _write_text_atomic(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _reset_csv(path: Path, keep_until_step: int | None) -> None:
+    """Start ``losses.csv`` (header only) or, on resume, drop rows logged after the checkpoint."""
+    rows: list[dict[str, str]] = []
+    if keep_until_step is not None and path.is_file():
+        with open(path, newline="") as f:
+            rows = [r for r in csv.DictReader(f) if int(r["step"]) <= keep_until_step]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, CSV_COLUMNS, lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    _write_text_atomic(path, buf.getvalue())
+
+
+def _append_csv(path: Path, row: dict[str, Any]) -> None:
+    with open(path, "a", newline="") as f:
+        csv.DictWriter(f, CSV_COLUMNS, lineterminator="\n").writerow(
+            {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+
+
+def sample_grid(model: Pix2PixModel, dataset: DepthDataset, indices: list[int]) -> np.ndarray:
+    """(H, W, 3) uint8 grid, one row per index: RGB | GT depth | predicted depth | ROI mask.
+
+    Uses G in eval mode and no random numbers, so it does not perturb training.
+    """
+    rows = []
+    enc = model.encoding
+    for i in indices:
+        item = dataset[i]
+        pred = model.predict_encoded(item["rgb"][None], item["mask"][None])[0, 0].float().cpu().numpy()
+        rgb = ((item["rgb"].numpy().transpose(1, 2, 0) + 1.0) * 127.5).round().clip(0, 255).astype(np.uint8)
+        mask = item["mask"][0].numpy() > 0.5
+        rows.append([rgb, colourize_depth(item["depth_m"][0].numpy(), enc.max_depth, mask),
+                     colourize_depth(enc.decode(pred), enc.max_depth), mask_to_rgb(mask)])
+    return make_grid(rows)
+
+
+# ----------------------------------------------------------------------------- train
+
+def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, resume: bool = False,
+          on_step: Callable[[int, Pix2PixModel], None] | None = None, progress: bool = True) -> TrainResult:
+    """Train (or continue training) a depth pix2pix model.
+
+    Parameters
+    ----------
+    cfg : TrainConfig
+        On ``resume`` it must equal the checkpoint's config except for
+        :data:`RESUMABLE_FIELDS`.
+    data : path-like
+        synthgen dataset folder.
+    out : path-like
+        Run folder (created).  Without ``resume`` it must not already hold a run.
+    resume : bool
+        Continue from ``out/checkpoints/latest.pt`` exactly where it stopped.
+    on_step : callable(step, model), optional
+        Called after every step (and after any checkpoint of that step); tests
+        use it to simulate an interruption.
+    progress : bool
+        Show a tqdm bar.
+
+    Raises
+    ------
+    UsageError
+        Bad data folder, existing run without ``resume``, missing checkpoint with
+        it, or a config incompatible with the checkpoint - all before writing.
+    """
+    from tqdm import tqdm
+    from synthgen.format import write_png
+
+    out = Path(out)
+    ckpt_path = latest_checkpoint(out)
+    source = SynthgenSource(data)  # validates the data folder before anything is written
+    ckpt: dict[str, Any] | None = None
+    if resume:
+        if not ckpt_path.is_file():
+            raise UsageError(f"--resume: {ckpt_path} does not exist (nothing to resume)")
+        ckpt = read_checkpoint(ckpt_path)
+        saved = TrainConfig.from_dict(ckpt["config"], f"{ckpt_path} config")
+        diff = [f.name for f in fields(TrainConfig)
+                if f.name not in RESUMABLE_FIELDS and getattr(saved, f.name) != getattr(cfg, f.name)]
+        if diff:
+            raise UsageError(f"--resume: config differs from the checkpoint in {', '.join(diff)} "
+                             f"(only {', '.join(sorted(RESUMABLE_FIELDS))} may change)")
+        encoding = DepthEncoding.from_dict(ckpt["encoding"])
+        if int(ckpt.get("n_samples", len(source))) != len(source):
+            print(f"warning: the dataset now has {len(source)} frames, the checkpoint saw "
+                  f"{ckpt['n_samples']}: the data order differs from an uninterrupted run")
+    else:
+        if ckpt_path.exists():
+            raise UsageError(f"{out} already holds a run ({ckpt_path}); pass --resume to continue it "
+                             f"or choose another --out")
+        encoding = DepthEncoding(cfg.depth_encoding, cfg.max_depth or source.roi_max_depth, cfg.min_depth)
+
+    seed_everything(cfg.seed)
+    model = Pix2PixModel(cfg, encoding, is_train=True)
+    epoch, batch_pos, step = 0, 0, 0
+    if ckpt is not None:
+        model.load_state_dict(ckpt)
+        epoch, batch_pos, step = int(ckpt["epoch"]), int(ckpt["batch"]), int(ckpt["step"])
+        set_rng_state(ckpt["rng"])  # after building the model: its init draws from the RNG
+        del ckpt
+
+    train_ds = DepthDataset(source, cfg.size, encoding, cfg.resize_mode, cfg.flip_horizontal, cfg.flip_vertical,
+                            augment=True, seed=cfg.seed)
+    view_ds = DepthDataset(source, cfg.size, encoding, cfg.resize_mode, augment=False)
+    grid_idx = list(range(min(cfg.n_grid_samples, len(source))))
+    n_batches = -(-len(source) // cfg.batch_size)
+
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "checkpoints").mkdir(exist_ok=True)
+    (out / "samples").mkdir(exist_ok=True)
+    csv_path = out / "losses.csv"
+    _reset_csv(csv_path, step if resume else None)
+    from .inference import save_json_atomic
+    save_json_atomic(out / "config.json", {"config": cfg.to_dict(), "encoding": encoding.to_dict(),
+                                           "data": str(Path(data).resolve()), "n_samples": len(source)})
+
+    def checkpoint(path: Path) -> None:
+        model.save(path, epoch=epoch, batch=batch_pos, step=step, rng=get_rng_state(),
+                   n_samples=len(source), data=str(Path(data).resolve()))
+
+    losses: dict[str, float] = {}
+    bar = tqdm(total=cfg.total_epochs * n_batches, initial=min(step, cfg.total_epochs * n_batches),
+               disable=not progress, desc="train", unit="step", dynamic_ncols=True)
+    model.train()
+    try:
+        while epoch < cfg.total_epochs:
+            batches = epoch_batches(len(source), cfg.batch_size, cfg.seed, epoch)
+            # Own generator: DataLoader would otherwise draw its base seed from the
+            # global torch RNG, and a mid-epoch resume would draw it once more.
+            loader = DataLoader(train_ds, batch_sampler=batches[batch_pos:], collate_fn=collate,
+                                num_workers=cfg.num_workers, generator=torch.Generator().manual_seed(cfg.seed))
+            for batch in loader:
+                model.set_input(batch)
+                model.optimize_parameters()
+                step += 1
+                batch_pos += 1
+                losses = model.get_current_losses()
+                if step % cfg.log_every == 0:
+                    _append_csv(csv_path, {"epoch": epoch + 1, "step": step, **losses, **model.learning_rates})
+                bar.update(1)
+                bar.set_postfix(epoch=epoch + 1, L1=f"{losses['G_L1']:.3f}", G=f"{losses['G_GAN']:.3f}",
+                                D=f"{0.5 * (losses['D_real'] + losses['D_fake']):.3f}", refresh=False)
+                if cfg.checkpoint_every and step % cfg.checkpoint_every == 0 and batch_pos < n_batches:
+                    checkpoint(ckpt_path)
+                if on_step is not None:
+                    on_step(step, model)
+            model.update_learning_rate()
+            epoch, batch_pos = epoch + 1, 0
+            write_png(out / "samples" / f"epoch_{epoch:04d}.png", sample_grid(model, view_ds, grid_idx))
+            plot_losses(csv_path, out / "losses.png")
+            checkpoint(ckpt_path)
+            if cfg.save_epoch_freq and (epoch % cfg.save_epoch_freq == 0 or epoch == cfg.total_epochs):
+                checkpoint(out / "checkpoints" / f"epoch_{epoch:04d}.pt")
+    finally:
+        bar.close()
+    return TrainResult(out, ckpt_path, epoch, step, losses)
