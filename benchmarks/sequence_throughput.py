@@ -26,18 +26,13 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from common import rss_mb  # noqa: E402
 
 from synthgen.backends import RenderSettings, get_backend  # noqa: E402
 from synthgen.presets import load_preset  # noqa: E402
 from synthgen.scene import person_geometry, sample_scene  # noqa: E402
-
-
-def rss_mb() -> float:
-    with open("/proc/self/status") as f:
-        for line in f:
-            if line.startswith("VmRSS:"):
-                return int(line.split()[1]) / 1024.0
-    return float("nan")
 
 
 def synthgen_sequence(scene, settings, frames: int, out: Path) -> list[float]:

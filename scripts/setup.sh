@@ -11,6 +11,12 @@ if ! "$PYTHON" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
     exit 1
 fi
 
+# the raster backend renders headless through EGL on Mesa's software rasterizer
+if ! ldconfig -p | grep -q 'libEGL_mesa.so.0' || ! ldconfig -p | grep -q 'libGL.so.1'; then
+    echo "installing EGL/Mesa (apt)"
+    apt-get update -qq && apt-get install -y -qq libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri >/dev/null
+fi
+
 if [ ! -x .venv/bin/python ]; then
     echo "creating .venv"
     "$PYTHON" -m venv .venv
@@ -23,4 +29,6 @@ if ! .venv/bin/python -c 'import torch' 2>/dev/null; then
 fi
 echo "installing synthgen and its dependencies"
 "${PIP[@]}" -e ".[train,test,ray]"
+# pyrender pins PyOpenGL 3.1.0; 3.1.7 (no deps) also works with OSMesa, the fallback platform
+"${PIP[@]}" --no-deps "PyOpenGL==3.1.7"
 .venv/bin/python -c 'import synthgen, bpy, cv2, OpenEXR, torch; print("synthgen", synthgen.__version__, "ready in .venv")'

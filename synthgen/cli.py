@@ -37,7 +37,10 @@ def _add_render(sub) -> None:
     p.add_argument("--seed", type=int, default=d.seed, help="dataset seed")
     p.add_argument("--out", default=d.out, help="output folder")
     p.add_argument("--roi-max-depth", type=float, default=d.roi_max_depth, help="ROI threshold in metres")
-    p.add_argument("--backend", default=d.backend, help="renderer: cycles")
+    p.add_argument("--backend", default=d.backend,
+                   help="renderer: cycles (path traced), raster (fast labels, preview RGB)")
+    p.add_argument("--ground-truth", choices=("cycles", "raster"), default="cycles",
+                   help="with --backend cycles: render the labels with Cycles or with the rasterizer")
     p.add_argument("--latitude", type=float, default=Site.latitude)
     p.add_argument("--longitude", type=float, default=Site.longitude)
     p.add_argument("--date", default=Site.date, help="ISO date for the sun position")
@@ -62,7 +65,8 @@ def _run_render(args: argparse.Namespace) -> int:
     config = RenderConfig(
         crowd=args.crowd, hours=args.hours, scene=args.scene, sequences=args.sequences, frames=args.frames,
         fps=args.fps, resolution=parse_resolution(args.resolution), samples=args.samples, seed=args.seed,
-        out=args.out, roi_max_depth=args.roi_max_depth, backend=args.backend,
+        out=args.out, roi_max_depth=args.roi_max_depth,
+        backend="cycles+raster" if args.backend == "cycles" and args.ground_truth == "raster" else args.backend,
         site=Site(args.latitude, args.longitude, args.date, args.timezone),
         overwrite=args.overwrite, resume=args.resume, workers=args.workers, ray=args.ray)
     _check_timezone(args.timezone)
@@ -216,6 +220,8 @@ LAZY = [
     ("train", "train the depth cGAN", "training.cli", "add_train_args", "run_train"),
     ("evaluate", "evaluate a depth checkpoint", "training.cli", "add_evaluate_args", "run_evaluate"),
     ("predict", "predict depth for images", "training.cli", "add_predict_args", "run_predict"),
+    ("experiment", "run a reproducible training experiment (transfer)", "training.cli", "add_experiment_args",
+     "run_experiment"),
 ]
 
 

@@ -29,6 +29,8 @@ import numpy as np
 #: name -> "module:class"; modules are imported only when the backend is chosen.
 BACKENDS: dict[str, str] = {
     "cycles": "synthgen.backends.cycles:CyclesBackend",
+    "raster": "synthgen.backends.raster:RasterBackend",
+    "cycles+raster": "synthgen.backends.hybrid:CyclesRasterBackend",
 }
 
 

@@ -1,0 +1,47 @@
+"""``cycles+raster``: RGB path traced by Cycles, ground truth rasterised.
+
+Cycles renders every frame twice (RGB, then a 1-spp ground-truth pass written
+to and read back from EXR).  This backend keeps the Cycles RGB and replaces
+the second Cycles render by the raster backend's depth / instance / semantic
+passes of the same triangles (see ``docs/backends.md`` for the measured
+speed-up and the agreement between the two).
+
+Needs both ``bpy`` and ``pyrender``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import RenderResult, RenderSettings
+from .cycles import CyclesBackend
+from .raster import RasterBackend
+
+
+class CyclesRasterBackend(CyclesBackend):
+    """Cycles RGB + raster ground truth, from one scene build."""
+
+    def __init__(self, settings: RenderSettings) -> None:
+        super().__init__(settings)
+        self._raster = RasterBackend(settings, rgb=False)
+
+    def build(self, scene, environment, people) -> None:
+        super().build(scene, environment, people)
+        self._raster.build(scene, environment, people)
+
+    def _render_ground_truth(self, s) -> tuple[np.ndarray, np.ndarray]:
+        # Skip Cycles' ground-truth render: :meth:`render` takes the raster passes instead.
+        h, w = self.settings.height, self.settings.width
+        return np.zeros((h, w), dtype=np.float32), np.zeros((h, w), dtype=np.int64)
+
+    def render(self, people) -> RenderResult:
+        """Pose and path-trace RGB with Cycles, then rasterise depth / instance / semantic."""
+        rgb = super().render(people).rgb
+        truth = self._raster.render(people)
+        return RenderResult(rgb=rgb, depth=truth.depth, instance=truth.instance, semantic=truth.semantic)
+
+    def close(self) -> None:
+        try:
+            self._raster.close()
+        finally:
+            super().close()
