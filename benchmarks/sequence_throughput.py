@@ -4,9 +4,10 @@ synthgen builds a sequence's Blender scene once and then only rewrites the
 people's vertex positions per frame; RGB is path traced with adaptive sampling
 and low bounce counts, and ground truth is one unfiltered sample.  The naive
 baseline is what a user would write with bpy: every frame, reset Blender,
-rebuild every object and material, render RGB and the passes at the same
-sample count with Cycles' default settings (12 bounces, 1.5 px filter), in
-one render with the Depth and Object Index passes enabled.
+rebuild every object with ``from_pydata`` and a Python loop for the vertex
+colours, render RGB at the same sample count with Cycles' default settings
+(12 bounces, 1.5 px filter, no adaptive sampling, no denoiser), then render
+the Depth and Object Index passes at that sample count too.
 
 Both render the same scene model (same triangles, same camera, same lights)
 and both write the same files (RGB PNG, depth EXR, instance, semantic).
@@ -54,37 +55,88 @@ def synthgen_sequence(scene, settings, frames: int, out: Path) -> list[float]:
     return times
 
 
+def naive_build(scene, people, settings) -> None:
+    """Build the scene the way bpy tutorials do: ``from_pydata`` with Python lists and a Python
+    loop over face corners for the vertex colours.  Materials, world and lights are synthgen's,
+    so that both renders show the same thing."""
+    import bpy
+
+    from synthgen.backends.cycles import CyclesBackend, _quiet
+    from synthgen.classes import CLASS_IDS
+
+    helper = CyclesBackend(settings)
+    with _quiet():
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        s = bpy.context.scene
+        s.render.engine = "CYCLES"
+    s.cycles.device = "CPU"
+    s.render.resolution_x, s.render.resolution_y = settings.width, settings.height
+    s.view_settings.view_transform = "AgX"
+    layer = s.view_layers[0]
+    layer.use_pass_z = True
+    layer.use_pass_object_index = True
+    materials = {name: helper._material(name, scene.period) for name in
+                 ("matte", "glossy", "metal", "fabric", "skin", "foliage", "emissive", "ground")}
+
+    def add(name, vertices, faces, colors, face_materials, material_names, index):
+        mesh = bpy.data.meshes.new(name)
+        mesh.from_pydata(vertices.tolist(), [], faces.tolist())
+        layer_colors = mesh.color_attributes.new("Col", "BYTE_COLOR", "CORNER")
+        for poly in mesh.polygons:
+            for loop_index in poly.loop_indices:
+                c = colors[mesh.loops[loop_index].vertex_index]
+                layer_colors.data[loop_index].color_srgb = (c[0] / 255, c[1] / 255, c[2] / 255, 1.0)
+        for m in material_names:
+            mesh.materials.append(materials[m])
+        for poly, m in zip(mesh.polygons, face_materials):
+            poly.material_index = int(m)
+        obj = bpy.data.objects.new(name, mesh)
+        obj.pass_index = index
+        s.collection.objects.link(obj)
+
+    k = 1
+    for part in scene.geometry().parts:
+        mesh = part.mesh
+        add(f"static{k}", np.asarray(mesh.vertices), np.asarray(mesh.faces), np.asarray(mesh.visual.vertex_colors),
+            np.zeros(len(mesh.faces), dtype=int), [part.material], k)
+        k += 1
+    for person in people:
+        add(f"person{person.id}", person.vertices, person.faces, person.colors, person.face_materials,
+            person.materials, k)
+        k += 1
+    helper._camera(s, scene.camera)
+    helper._world(s, scene)
+    for i, light in enumerate(scene.geometry().lights):
+        if not (light.night_only and scene.sun_elevation > 2.0):
+            helper._light(s, i, light)
+    _ = CLASS_IDS
+
+
 def naive_sequence(scene, settings, frames: int, out: Path) -> list[float]:
-    """Rebuild everything every frame; one render at N samples with the passes enabled
-    (so, unlike synthgen's, its depth and ids are filtered samples, not pixel centres)."""
+    """Every frame: rebuild everything, render RGB at N samples with Cycles' defaults, then render
+    the passes (Depth, Object Index) at the same N samples."""
     import bpy
     import OpenEXR
 
-    from synthgen.backends.cycles import CyclesBackend, _quiet
+    from synthgen.backends.cycles import _quiet
 
     times = []
     for f in range(frames):
         start = time.perf_counter()
-        backend = CyclesBackend(settings)
-        geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])]
-        backend.build(scene, scene.geometry(), geometry)
+        people = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])]
+        naive_build(scene, people, settings)
         s = bpy.context.scene
-        # undo synthgen's tuning: Cycles defaults, no persistent data
-        s.render.use_persistent_data = False
-        s.cycles.max_bounces, s.cycles.diffuse_bounces, s.cycles.glossy_bounces = 12, 4, 4
-        s.cycles.transmission_bounces, s.cycles.volume_bounces, s.cycles.transparent_max_bounces = 12, 0, 8
         s.cycles.samples = settings.samples
-        s.cycles.use_adaptive_sampling = False
-        s.cycles.use_denoising = False
-        s.cycles.filter_width = 1.5
-        s.render.image_settings.media_type = "MULTI_LAYER_IMAGE"
-        s.render.image_settings.color_depth = "32"
-        s.render.filepath = str(out / f"naive_{f:06d}.exr")
+        s.render.image_settings.file_format = "PNG"
+        s.render.filepath = str(out / f"naive_{f:06d}.png")
         with _quiet():
             bpy.ops.render.render(write_still=True)
-            with OpenEXR.File(s.render.filepath) as exr:   # RGB (Combined), Depth and Object Index
+            s.render.image_settings.media_type = "MULTI_LAYER_IMAGE"
+            s.render.image_settings.color_depth = "32"
+            s.render.filepath = str(out / f"naive_{f:06d}.exr")
+            bpy.ops.render.render(write_still=True)
+            with OpenEXR.File(s.render.filepath) as exr:
                 _ = {n: c.pixels for part in exr.parts for n, c in part.channels.items()}
-        backend.close()
         times.append(time.perf_counter() - start)
     return times
 

@@ -302,7 +302,6 @@ def contact_sheet(ds: Dataset, frames: list[Frame], entries: dict[str, dict[str,
     tw, th = size
     gap, cols = 4, 5
     width = cols * tw + (cols + 1) * gap
-    white = (255, 255, 255)
     font = cv2.FONT_HERSHEY_SIMPLEX
 
     def text_strip(texts: list[str], height: int, scale: float = 0.5, bold: int = 1) -> np.ndarray:

@@ -179,7 +179,7 @@ class CyclesBackend:
             noise = nodes.new("ShaderNodeTexNoise")
             links.new(coords.outputs["Object"], noise.inputs["Vector"])
             noise.inputs["Scale"].default_value = 0.12 if name == "ground" else 0.8   # patches of metres
-            noise.inputs["Detail"].default_value = 8.0
+            noise.inputs["Detail"].default_value = 3.0   # each octave costs; 3 looks the same at CCTV scale
             noise.inputs["Roughness"].default_value = 0.6
             ramp = nodes.new("ShaderNodeMapRange")
             ramp.inputs["To Min"].default_value = 0.55
@@ -197,6 +197,7 @@ class CyclesBackend:
             fine = nodes.new("ShaderNodeTexNoise")
             links.new(coords.outputs["Object"], fine.inputs["Vector"])
             fine.inputs["Scale"].default_value = 6.0
+            fine.inputs["Detail"].default_value = 1.0
             links.new(fine.outputs["Fac"], bump.inputs["Height"])
             links.new(bump.outputs["Normal"], bsdf.inputs["Normal"])
         links.new(base, bsdf.inputs["Base Color"])
