@@ -18,6 +18,13 @@ Conventions
   ``[[goals]]`` entry with ``queue_direction_deg = yaw_deg + 270``.
 * Segment props (``crowd_barrier``, ``fence``) run along ``start``→``end``
   (or the polyline ``points``).
+* Indoor props (:data:`INDOOR_KINDS`: ``room`` and furniture) are point
+  props too.  Furniture that stands against a wall has its back at local
+  ``+y`` (so ``yaw_deg = 0`` puts the back on a wall at larger world y).  A
+  ``room`` is a closed box whose interior ``size`` is centred on
+  ``position``; the floor is the ground, its footprints are the wall strips
+  only, and its ceiling lights (like the floor lamp's) are on day and night
+  (``night_only = False``).  A ``rug`` has no footprint.
 
 Every prop's pieces are merged into one mesh per (semantic, material) with
 :func:`synthgen.geometry.concatenate`, so a prop has only a handful of parts.
@@ -37,6 +44,7 @@ from synthgen.geometry import MATERIALS, LightSpec, MeshPart, color_mesh, concat
 __all__ = [
     "PROP_KINDS",
     "POINT_KINDS",
+    "INDOOR_KINDS",
     "SEGMENT_KINDS",
     "PropGeometry",
     "build_prop",
@@ -88,6 +96,19 @@ POINT_KINDS: tuple[str, ...] = (
     "bench",
     "portable_toilet",
     "flag",
+    # indoor (see the "indoor props" section)
+    "room",
+    "table",
+    "chair",
+    "sofa",
+    "bed",
+    "shelf",
+    "cabinet",
+    "desk",
+    "floor_lamp",
+    "rug",
+    "tv",
+    "plant",
 )
 PROP_KINDS: tuple[str, ...] = SEGMENT_KINDS + POINT_KINDS
 
@@ -1078,6 +1099,810 @@ def _build_flag(spec, rng, ctx):
     return b, [], [_rect(-0.25, -0.25, 0.25, 0.25)]
 
 
+# --------------------------------------------------------------------------
+# indoor props (rooms and furniture; local frame as above: origin at the
+# footprint centre on the floor, front towards -y, back (wall side) at +y)
+# --------------------------------------------------------------------------
+_ROOM_WALLS = ((0.91, 0.90, 0.86), (0.88, 0.88, 0.86), (0.80, 0.80, 0.78), (0.86, 0.82, 0.72), (0.78, 0.84, 0.79),
+               (0.80, 0.84, 0.90), (0.90, 0.83, 0.76), (0.70, 0.71, 0.71), (0.89, 0.86, 0.73), (0.84, 0.78, 0.80))
+_CEILING = (0.94, 0.94, 0.92)
+_TRIM = (0.93, 0.92, 0.89)
+_WOODS = ((0.55, 0.38, 0.22), (0.38, 0.24, 0.14), (0.72, 0.56, 0.38), (0.26, 0.17, 0.11), (0.80, 0.68, 0.50),
+          (0.62, 0.44, 0.28))
+_PAINTED = ((0.90, 0.89, 0.86), (0.15, 0.15, 0.16), (0.55, 0.57, 0.58), (0.78, 0.76, 0.70), (0.30, 0.38, 0.45))
+_FABRICS = ((0.45, 0.47, 0.50), (0.30, 0.34, 0.42), (0.62, 0.56, 0.48), (0.25, 0.27, 0.28), (0.48, 0.28, 0.22),
+            (0.30, 0.40, 0.34), (0.70, 0.68, 0.64), (0.20, 0.28, 0.45), (0.55, 0.45, 0.35))
+_BEDDING = ((0.92, 0.92, 0.90), (0.80, 0.85, 0.90), (0.85, 0.80, 0.72), (0.65, 0.70, 0.72), (0.88, 0.78, 0.78),
+            (0.55, 0.62, 0.55))
+_BOOKS = ((0.55, 0.10, 0.10), (0.10, 0.20, 0.45), (0.12, 0.35, 0.20), (0.85, 0.80, 0.70), (0.15, 0.15, 0.15),
+          (0.75, 0.55, 0.15), (0.45, 0.25, 0.45), (0.86, 0.86, 0.84), (0.20, 0.45, 0.55), (0.60, 0.30, 0.15),
+          (0.90, 0.45, 0.10), (0.35, 0.35, 0.38))
+_RUGS = ((0.55, 0.20, 0.18), (0.25, 0.30, 0.45), (0.70, 0.65, 0.55), (0.35, 0.35, 0.36), (0.60, 0.50, 0.30),
+         (0.30, 0.42, 0.40), (0.80, 0.78, 0.74))
+_POTS = ((0.62, 0.33, 0.20), (0.90, 0.90, 0.88), (0.35, 0.36, 0.37), (0.12, 0.12, 0.12), (0.25, 0.35, 0.50),
+         (0.75, 0.70, 0.60))
+_SCREEN_OFF = (0.03, 0.03, 0.035)
+_LAMP_LIGHT = np.array([1.0, 0.80, 0.58])
+_CEILING_LIGHT = np.array([1.0, 0.93, 0.82])
+_ROOM_WALL_NAMES = ("front", "right", "back", "left")
+_WALL_T = 0.12       # wall thickness (outside the interior)
+_WALL_STRIP = 0.04   # how far wall-mounted trim reaches into the room (footprint strip inward part)
+
+
+def _obox(extents, center, rot: np.ndarray) -> trimesh.Trimesh:
+    """Box with ``extents`` centred at ``center``, rotated by the 3x3 ``rot``."""
+    m = np.eye(4)
+    m[:3, :3] = rot
+    m[:3, 3] = center
+    box = trimesh.creation.box(extents=extents, transform=m)
+    return _mesh(box.vertices, box.faces)
+
+
+def _rot_x(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _rot_z(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _get_style(spec, ctx, options, rng, weights=None) -> str:
+    """``spec["style"]`` checked against ``options``, else a (weighted) random pick."""
+    if "style" in spec:
+        if spec["style"] not in options:
+            raise ValueError(f"{ctx}: 'style' must be one of {', '.join(options)}, got {spec['style']!r}")
+        return spec["style"]
+    p = None if weights is None else np.asarray(weights, float) / float(np.sum(weights))
+    return str(options[int(rng.choice(len(options), p=p))])
+
+
+def _get_bool(spec, key, ctx, default: bool) -> bool:
+    if key not in spec:
+        return bool(default)
+    if not isinstance(spec[key], bool):
+        raise ValueError(f"{ctx}: {key!r} must be true or false, got {spec[key]!r}")
+    return spec[key]
+
+
+def _jitter(rgb, rng, amount: float = 0.06) -> tuple[float, float, float]:
+    return tuple(float(np.clip(c * (1.0 + rng.uniform(-amount, amount)), 0.0, 1.0)) for c in rgb)
+
+
+def _wood_material(rng) -> str:
+    return "glossy" if rng.random() < 0.4 else "matte"
+
+
+def _legs(b, xs, ys, z0, z1, size, rgb, material, round_legs: bool = False, taper: float = 1.0) -> None:
+    for x in xs:
+        for y in ys:
+            if round_legs:
+                b.add(_tube((x, y, z0), (x, y, z1), size / 2 * taper, size / 2, sides=6, caps=True), rgb, "prop", material)
+            else:
+                b.add(_box((size, size, z1 - z0), (x, y, (z0 + z1) / 2)), rgb, "prop", material)
+
+
+def _clutter(b: _Builder, rng, x0: float, x1: float, y0: float, y1: float, z: float, n: int) -> None:
+    """Up to ``n`` small objects (books, mugs, bowls, vases, boxes) on a surface at height ``z``."""
+    if n <= 0 or x1 - x0 < 0.15 or y1 - y0 < 0.1:
+        return
+    slots = np.linspace(x0, x1, n + 1)
+    for k in range(n):
+        xa, xb = slots[k] + 0.03, slots[k + 1] - 0.03
+        if xb - xa < 0.08:
+            continue
+        x = float(rng.uniform(xa + 0.04, xb - 0.04)) if xb - xa > 0.1 else (xa + xb) / 2
+        y = float(rng.uniform(y0 + 0.06, y1 - 0.06)) if y1 - y0 > 0.14 else (y0 + y1) / 2
+        kind = int(rng.integers(5))
+        room_x = xb - xa
+        if kind == 0:   # stack of books
+            zz = z
+            for _ in range(int(rng.integers(1, 4))):
+                bw, bd, bh = min(room_x, rng.uniform(0.15, 0.25)), rng.uniform(0.12, min(0.2, y1 - y0)), rng.uniform(0.02, 0.045)
+                b.add(_box((bw, bd, bh), (x, y, zz + bh / 2), yaw=float(rng.uniform(-0.3, 0.3))),
+                      _jitter(_pick(rng, _BOOKS), rng), "prop", "matte")
+                zz += bh
+        elif kind == 1:   # mug
+            r = 0.04
+            b.add(_lathe([r, r, r * 1.05], [z, z + 0.09, z + 0.095], sections=8, center=(x, y), cap_top=False), _pick(rng, _POTS), "prop", "glossy")
+        elif kind == 2:   # bowl
+            r = min(0.12, room_x / 2)
+            b.add(_lathe([r * 0.45, r * 0.85, r], [z, z + 0.04, z + 0.07], sections=10, center=(x, y), cap_top=False),
+                  _pick(rng, _POTS), "prop", "glossy")
+        elif kind == 3:   # vase
+            r = 0.06
+            hv = float(rng.uniform(0.15, 0.3))
+            b.add(_lathe([r * 0.8, r, r * 0.5, r * 0.6], [z, z + hv * 0.4, z + hv * 0.85, z + hv], sections=8, center=(x, y), cap_top=False),
+                  _pick(rng, _POTS), "prop", "glossy")
+        else:   # storage box
+            bw, bd, bh = min(room_x, rng.uniform(0.12, 0.3)), rng.uniform(0.1, min(0.25, y1 - y0)), rng.uniform(0.06, 0.15)
+            b.add(_box((bw, bd, bh), (x, y, z + bh / 2)), _jitter(_pick(rng, _PAINTED + _FABRICS), rng), "prop", "matte")
+
+
+def _room_window_specs(spec, rng, ctx, lengths: dict, door) -> list[dict]:
+    """Normalised window tables ``{wall, offset, width, height, sill, curtains}``."""
+    out = []
+    raw = spec.get("windows", None)
+    if raw is None or (isinstance(raw, int) and not isinstance(raw, bool)):
+        count = int(rng.integers(1, 4)) if raw is None else raw
+        if not 0 <= count <= 12:
+            raise ValueError(f"{ctx}: 'windows' must be 0..12 or a list of window tables, got {raw!r}")
+        walls = [w for w in _ROOM_WALL_NAMES if door is None or w != door[0]]
+        order = [walls[int(i)] for i in rng.permutation(len(walls))][: (1 if count <= 2 else 2)]
+        per_wall = {w: 0 for w in order}
+        for k in range(count):
+            per_wall[order[k % len(order)]] += 1
+        for wall, n in per_wall.items():
+            length = lengths[wall]
+            if n == 0:
+                continue
+            width = float(min(rng.uniform(0.9, 1.5), length / n - 0.7))
+            if width < 0.5:
+                continue
+            height, curtains = float(rng.uniform(1.2, 1.5)), bool(rng.random() < 0.5)
+            for i in range(n):
+                out.append({"wall": wall, "offset": -length / 2 + (i + 0.5) * length / n, "width": width,
+                            "height": height, "sill": 0.9, "curtains": curtains})
+        return out
+    if not isinstance(raw, (list, tuple)):
+        raise ValueError(f"{ctx}: 'windows' must be a count or a list of window tables, got {raw!r}")
+    for i, win in enumerate(raw):
+        wctx = f"{ctx}: windows[{i}]"
+        if not isinstance(win, dict):
+            raise ValueError(f"{wctx} must be a table with 'wall' and 'offset'")
+        wall = win.get("wall")
+        if wall not in _ROOM_WALL_NAMES:
+            raise ValueError(f"{wctx}: 'wall' must be one of {', '.join(_ROOM_WALL_NAMES)}, got {wall!r}")
+        width = _get_num(win, "width", wctx, 1.2, lo=0.3, hi=10.0)
+        offset = _get_num(win, "offset", wctx, 0.0)
+        if abs(offset) + width / 2 > lengths[wall] / 2 - 0.1:
+            raise ValueError(f"{wctx}: window (offset {offset}, width {width}) does not fit the {wall} wall "
+                             f"({lengths[wall]:.2f} m)")
+        out.append({"wall": wall, "offset": offset, "width": width,
+                    "height": _get_num(win, "height", wctx, 1.3, lo=0.3, hi=5.0),
+                    "sill": _get_num(win, "sill", wctx, 0.9, lo=0.0, hi=3.0),
+                    "curtains": _get_bool(win, "curtains", wctx, False)})
+    return out
+
+
+def _build_room(spec, rng, ctx):
+    """A closed box room: interior ``size`` = [w, d, h] centred on ``position``.
+
+    Walls (12 cm thick, outside the interior), ceiling, skirting, a door in a
+    frame, windows (light-blue emissive panes in white frames, optional
+    curtains), sockets and a switch, and 1-3 ceiling lights (area lights
+    pointing down, on day and night).  The floor is the preset's ground.
+    Footprints are the wall strips only (wall plus 4 cm of trim inside).
+    Keys: ``size``, ``color`` (walls), ``door`` (bool), ``door_wall``
+    (``front``/``right``/``back``/``left``: local -y/+x/+y/-x), ``door_offset``
+    (local x for front/back, local y for left/right), ``door_width``,
+    ``door_color``, ``windows`` (count or list of ``{wall, offset, width,
+    height, sill, curtains}``), ``lights`` (0-6), ``light_power_w`` (each).
+    """
+    w, d, h = _get_vec(spec, "size", 3, ctx, default=(float(rng.uniform(4.0, 8.0)), float(rng.uniform(4.0, 8.0)),
+                                                       float(rng.uniform(2.5, 3.2))), lo=1.5, hi=30.0)
+    if h > 6.0:
+        raise ValueError(f"{ctx}: room height must be <= 6 m, got {h}")
+    wall_rgb = _get_color(spec, "color", ctx, _pick(rng, _ROOM_WALLS))
+    t = _WALL_T
+    lengths = {"front": w, "back": w, "left": d, "right": d}
+
+    def wall_box(wall, s0, s1, z0, z1, i0, i1):
+        """Box on the inner face of ``wall``: along [s0, s1] (local x or y), height [z0, z1], inset [i0, i1]."""
+        if wall in ("front", "back"):
+            sy = -1 if wall == "front" else 1
+            y0, y1 = sy * (d / 2 - i0), sy * (d / 2 - i1)
+            return _box((s1 - s0, abs(y1 - y0), z1 - z0), ((s0 + s1) / 2, (y0 + y1) / 2, (z0 + z1) / 2))
+        sx = -1 if wall == "left" else 1
+        x0, x1 = sx * (w / 2 - i0), sx * (w / 2 - i1)
+        return _box((abs(x1 - x0), s1 - s0, z1 - z0), ((x0 + x1) / 2, (s0 + s1) / 2, (z0 + z1) / 2))
+
+    def wall_point(wall, s, z, inset):
+        if wall in ("front", "back"):
+            return np.array([s, (-1 if wall == "front" else 1) * (d / 2 - inset), z])
+        return np.array([(-1 if wall == "left" else 1) * (w / 2 - inset), s, z])
+
+    b = _Builder()
+    # shell: walls outside the interior, ceiling slab on top
+    for sy in (-1, 1):
+        b.add(_box((w + 2 * t, t, h), (0, sy * (d / 2 + t / 2), h / 2)), wall_rgb, "building", "matte")
+    for sx in (-1, 1):
+        b.add(_box((t, d, h), (sx * (w / 2 + t / 2), 0, h / 2)), wall_rgb, "building", "matte")
+    b.add(_box((w + 2 * t, d + 2 * t, 0.1), (0, 0, h + 0.05)), _CEILING, "building", "matte")
+
+    # door
+    door = None
+    if _get_bool(spec, "door", ctx, True):
+        wall = _get_choice(spec, "door_wall", ctx, _ROOM_WALL_NAMES, rng)
+        dw = _get_num(spec, "door_width", ctx, 0.9, lo=0.6, hi=2.0)
+        length = lengths[wall]
+        room = length / 2 - dw / 2 - 0.15
+        if room < 0:
+            raise ValueError(f"{ctx}: a {dw} m door does not fit the {wall} wall ({length:.2f} m)")
+        off = _get_num(spec, "door_offset", ctx, float(rng.uniform(-room, room)))
+        if abs(off) > room:
+            raise ValueError(f"{ctx}: 'door_offset' {off} puts the door outside the {wall} wall "
+                             f"(|offset| <= {room:.2f})")
+        door = (wall, off, dw)
+        dh = float(min(2.05, h - 0.25))
+        door_rgb = _get_color(spec, "door_color", ctx, _pick(rng, _WOODS[:3] + _PAINTED[:1] * 3))
+        b.add(wall_box(wall, off - dw / 2, off + dw / 2, 0.005, dh, 0.0, 0.015), door_rgb, "building", "matte")
+        for k in range(2):   # raised panels on the leaf
+            z0 = 0.15 + k * (dh - 0.15) / 2
+            b.add(wall_box(wall, off - dw / 2 + 0.12, off + dw / 2 - 0.12, z0 + 0.05, z0 + (dh - 0.15) / 2 - 0.08, 0.015, 0.022),
+                  _shade(door_rgb, 0.93), "building", "matte")
+        for sgn in (-1, 1):   # casing
+            s = off + sgn * (dw / 2 + 0.035)
+            b.add(wall_box(wall, s - 0.035, s + 0.035, 0.0, dh + 0.07, 0.0, 0.03), _TRIM, "building", "matte")
+        b.add(wall_box(wall, off - dw / 2 - 0.07, off + dw / 2 + 0.07, dh, dh + 0.07, 0.0, 0.03), _TRIM, "building", "matte")
+        hs = off + dw / 2 - 0.09
+        b.add(wall_box(wall, hs - 0.02, hs + 0.02, 1.0, 1.04, 0.015, 0.07), (0.75, 0.75, 0.74), "building", "metal")
+        b.add(wall_box(wall, hs - 0.13, hs + 0.02, 1.01, 1.03, 0.06, 0.08), (0.75, 0.75, 0.74), "building", "metal")
+        # light switch beside the door (on the far side from the hinge)
+        ss = off + dw / 2 + 0.25 if off + dw / 2 + 0.35 < length / 2 else off - dw / 2 - 0.25
+        b.add(wall_box(wall, ss - 0.04, ss + 0.04, 1.06, 1.14, 0.0, 0.012), _TRIM, "building", "matte")
+
+    # skirting (broken at the door)
+    skirt_rgb = _TRIM if rng.random() < 0.7 else _shade(wall_rgb, 0.7)
+    for wall in _ROOM_WALL_NAMES:
+        L = lengths[wall]
+        spans = [(-L / 2, L / 2)]
+        if door is not None and door[0] == wall:
+            spans = [(-L / 2, door[1] - door[2] / 2 - 0.07), (door[1] + door[2] / 2 + 0.07, L / 2)]
+        for s0, s1 in spans:
+            if s1 - s0 > 0.02:
+                b.add(wall_box(wall, s0, s1, 0.0, 0.08, 0.0, 0.015), skirt_rgb, "building", "matte")
+    # a few sockets
+    for k in range(int(rng.integers(1, 4))):
+        wall = _pick(rng, _ROOM_WALL_NAMES)
+        s = float(rng.uniform(-lengths[wall] / 2 + 0.3, lengths[wall] / 2 - 0.3))
+        if door is not None and door[0] == wall and abs(s - door[1]) < door[2] / 2 + 0.3:
+            continue
+        b.add(wall_box(wall, s - 0.04, s + 0.04, 0.26, 0.34, 0.0, 0.012), _TRIM, "building", "matte")
+
+    # windows
+    pane_base = np.array([0.70, 0.81, 0.93]) * rng.uniform(0.92, 1.05)
+    curtain_rgb = _pick(rng, _FABRICS + _BEDDING)
+    for win in _room_window_specs(spec, rng, ctx, lengths, door):
+        wall, off, ww = win["wall"], win["offset"], win["width"]
+        if door is not None and door[0] == wall and abs(off - door[1]) < (ww + door[2]) / 2 + 0.1:
+            raise ValueError(f"{ctx}: a window at {wall} offset {off} overlaps the door")
+        z0 = win["sill"]
+        z1 = float(min(z0 + win["height"], h - 0.18))
+        if z1 - z0 < 0.3:
+            raise ValueError(f"{ctx}: window on the {wall} wall is too tall for a {h} m room")
+        s0, s1 = off - ww / 2, off + ww / 2
+        b.add(wall_box(wall, s0, s1, z0, z1, 0.0, 0.008), np.clip(pane_base * rng.uniform(0.95, 1.05), 0, 1), "building", "emissive")
+        fw = 0.06
+        for a, c in ((s0 - fw, s0), (s1, s1 + fw)):
+            b.add(wall_box(wall, a, c, z0 - fw, z1 + fw, 0.0, 0.045), _TRIM, "building", "matte")
+        b.add(wall_box(wall, s0, s1, z1, z1 + fw, 0.0, 0.045), _TRIM, "building", "matte")
+        b.add(wall_box(wall, s0 - 0.1, s1 + 0.1, z0 - 0.05, z0, 0.0, 0.06), _TRIM, "building", "matte")
+        if ww > 0.8:
+            b.add(wall_box(wall, off - 0.022, off + 0.022, z0, z1, 0.0, 0.035), _TRIM, "building", "matte")
+        b.add(wall_box(wall, s0, s1, z0 + 0.72 * (z1 - z0) - 0.02, z0 + 0.72 * (z1 - z0) + 0.02, 0.0, 0.035),
+              _TRIM, "building", "matte")
+        if win["curtains"]:
+            ztop = float(min(z1 + 0.16, h - 0.03))
+            rod0, rod1 = wall_point(wall, s0 - 0.45, ztop, 0.03), wall_point(wall, s1 + 0.45, ztop, 0.03)
+            b.add(_tube(rod0, rod1, 0.01, sides=6, caps=True), (0.55, 0.55, 0.55), "prop", "metal")
+            for sgn in (-1, 1):
+                edge = s0 if sgn < 0 else s1
+                lim = lengths[wall] / 2 - 0.01
+                ss = np.clip(np.linspace(edge + sgn * 0.42, edge - sgn * 0.02, 9), -lim, lim)
+                zc0 = max(0.3, z0 - 0.25)
+                for k in range(8):
+                    i0 = 0.006 + (0.018 if k % 2 else 0.0)
+                    p = wall_point(wall, ss[k], zc0, i0)
+                    q = wall_point(wall, ss[k + 1], zc0, 0.006 + (0.0 if k % 2 else 0.018))
+                    b.add(_quad_slab(p, q - p, (0, 0, ztop - 0.02 - zc0), 0.008), _jitter(curtain_rgb, rng, 0.04), "prop", "fabric")
+
+    # ceiling lights: area lights pointing down under flush panel / dome fixtures
+    n_default = 1 if w * d < 18 else (2 if w * d < 36 else 3)
+    n_lights = spec.get("lights", n_default)
+    if isinstance(n_lights, bool) or not isinstance(n_lights, int) or not 0 <= n_lights <= 6:
+        raise ValueError(f"{ctx}: 'lights' must be an integer in 0..6, got {n_lights!r}")
+    power = _get_num(spec, "light_power_w", ctx, float(rng.uniform(150.0, 300.0)), lo=0.0, hi=2000.0)
+    fixture = _pick(rng, ("panel", "dome"))
+    tint = _CEILING_LIGHT * rng.uniform(0.97, 1.0, 3)
+    lights = []
+    for k in range(n_lights):
+        if w >= d:
+            x, y = -w / 2 + (k + 0.5) * w / n_lights, 0.0
+        else:
+            x, y = 0.0, -d / 2 + (k + 0.5) * d / n_lights
+        if fixture == "panel":
+            b.add(_box((0.5, 0.5, 0.03), (x, y, h - 0.015)), (0.85, 0.85, 0.85), "prop", "metal")
+            b.add(_box((0.46, 0.46, 0.012), (x, y, h - 0.036)), (1.0, 0.97, 0.92), "prop", "emissive")
+            z_light = h - 0.045
+        else:
+            b.add(_lathe([0.2, 0.18, 0.12, 0.0], [h, h - 0.05, h - 0.1, h - 0.11], sections=12, center=(x, y),
+                         cap_bottom=False, cap_top=False), (1.0, 0.97, 0.92), "prop", "emissive")
+            z_light = h - 0.115
+        lights.append(LightSpec("area", np.array([x, y, z_light]), np.array([0.0, 0.0, -1.0]), tint.copy(),
+                                power_w=float(power), size_m=0.45, night_only=False))
+    s, o = _WALL_STRIP, t + 0.01   # strips reach 4 cm inside and 1 cm beyond the outer wall face
+    fps = [_rect(-w / 2 - o, -d / 2 - o, w / 2 + o, -d / 2 + s), _rect(w / 2 - s, -d / 2 - o, w / 2 + o, d / 2 + o),
+           _rect(-w / 2 - o, d / 2 - s, w / 2 + o, d / 2 + o), _rect(-w / 2 - o, -d / 2 - o, -w / 2 + s, d / 2 + o)]
+    return b, lights, fps
+
+
+def _build_table(spec, rng, ctx):
+    """Dining / coffee table: ``size`` [w, d, h] (round: w is the diameter), ``style`` rect/round, ``items``."""
+    style = _get_style(spec, ctx, ("rect", "round"), rng, (3, 1))
+    default = (float(rng.uniform(1.2, 1.8)), float(rng.uniform(0.75, 0.95)), float(rng.uniform(0.72, 0.76)))
+    w, d, h = _get_vec(spec, "size", 3, ctx, default=default, lo=0.3, hi=4.0)
+    if style == "round":
+        d = w
+    wood = _get_color(spec, "color", ctx, _pick(rng, _WOODS + _PAINTED[:2]))
+    mat = _wood_material(rng)
+    metal_legs = bool(rng.random() < 0.35)
+    leg_rgb = (0.2, 0.2, 0.21) if metal_legs else _shade(wood, 0.92)
+    leg_mat = "metal" if metal_legs else mat
+    top = 0.035 if h > 0.55 else 0.04
+    b = _Builder()
+    if style == "round":
+        r = w / 2
+        b.add(_lathe([r, r], [h - top, h], sections=20), wood, "prop", mat)
+        b.add(_tube((0, 0, 0.03), (0, 0, h - top), 0.04, sides=8), leg_rgb, "prop", leg_mat)
+        b.add(_lathe([min(0.28, 0.6 * r), min(0.25, 0.55 * r), 0.0], [0.0, 0.03, 0.035], sections=12), leg_rgb, "prop", leg_mat)
+    else:
+        b.add(_box((w, d, top), (0, 0, h - top / 2)), wood, "prop", mat)
+        ls = 0.05 if h > 0.55 else 0.045
+        ix, iy = w / 2 - 0.06 - ls / 2, d / 2 - 0.06 - ls / 2
+        _legs(b, (-ix, ix), (-iy, iy), 0.0, h - top, ls, leg_rgb, leg_mat)
+        if h > 0.55:   # apron
+            for sy in (-1, 1):
+                b.add(_box((2 * ix, 0.02, 0.08), (0, sy * iy, h - top - 0.04)), leg_rgb, "prop", leg_mat)
+            for sx in (-1, 1):
+                b.add(_box((0.02, 2 * iy, 0.08), (sx * ix, 0, h - top - 0.04)), leg_rgb, "prop", leg_mat)
+        else:          # coffee table: lower shelf
+            b.add(_box((2 * ix, 2 * iy, 0.02), (0, 0, 0.12)), _shade(wood, 0.9), "prop", mat)
+    if _get_bool(spec, "items", ctx, rng.random() < 0.7):
+        hw = (w / 2 - 0.12) / (1.0 if style == "rect" else math.sqrt(2))
+        hd = (d / 2 - 0.1) / (1.0 if style == "rect" else math.sqrt(2))
+        _clutter(b, rng, -hw, hw, -hd, hd, h, int(rng.integers(1, 4)))
+    return b, [], [_rect(-w / 2 - 0.02, -d / 2 - 0.02, w / 2 + 0.02, d / 2 + 0.02)]
+
+
+def _build_chair(spec, rng, ctx):
+    """Dining / desk chair, seat facing -y: ``style`` wood/metal/upholstered/office, ``color``, ``seat_color``."""
+    style = _get_style(spec, ctx, ("wood", "metal", "upholstered", "office"), rng)
+    frame = _get_color(spec, "color", ctx, _pick(rng, _WOODS + _PAINTED[:2]) if style != "office" else (0.12, 0.12, 0.13))
+    seat_rgb = _get_color(spec, "seat_color", ctx, _pick(rng, _FABRICS) if style in ("upholstered", "office") else frame)
+    sw, sd, sh = 0.44, 0.44, 0.46
+    b = _Builder()
+    mat = _wood_material(rng)
+    if style == "office":
+        # five-star base on casters, gas column, padded seat and back
+        for k in range(5):
+            a = 2 * math.pi * k / 5 + 0.3
+            tip = (0.3 * math.cos(a), 0.3 * math.sin(a), 0.07)
+            b.add(_tube((0, 0, 0.1), tip, 0.018, sides=4), (0.1, 0.1, 0.1), "prop", "metal")
+            b.add(_lathe([0.025, 0.025], [0.0, 0.05], sections=6, center=(tip[0], tip[1])), (0.05, 0.05, 0.05), "prop", "matte")
+        b.add(_tube((0, 0, 0.1), (0, 0, sh - 0.06), 0.025, sides=8, caps=True), (0.5, 0.5, 0.52), "prop", "metal")
+        b.add(_box((0.48, 0.48, 0.08), (0, 0, sh - 0.02)), seat_rgb, "prop", "fabric")
+        b.add(_obox((0.44, 0.07, 0.52), (0, 0.25, sh + 0.38), _rot_x(-0.12)), seat_rgb, "prop", "fabric")
+        b.add(_box((0.05, 0.05, 0.2), (0, 0.25, sh + 0.08)), (0.1, 0.1, 0.1), "prop", "metal")
+        for sx in (-1, 1):
+            b.add(_box((0.05, 0.26, 0.03), (sx * 0.25, 0.0, sh + 0.2)), (0.1, 0.1, 0.1), "prop", "matte")
+            b.add(_box((0.03, 0.03, 0.2), (sx * 0.25, 0.06, sh + 0.1)), (0.1, 0.1, 0.1), "prop", "metal")
+        return b, [], [_rect(-0.33, -0.33, 0.33, 0.33)]
+    leg_rgb, leg_mat = (frame, mat) if style != "metal" else ((0.65, 0.66, 0.68), "metal")
+    seat_mat = "fabric" if style == "upholstered" else ("matte" if style == "metal" else mat)
+    ls = 0.035 if style != "metal" else 0.022
+    ix, iy = sw / 2 - ls / 2 - 0.01, sd / 2 - ls / 2 - 0.01
+    _legs(b, (-ix, ix), (-iy,), 0.0, sh - 0.03, ls, leg_rgb, leg_mat, round_legs=style == "metal")
+    back_h = float(rng.uniform(0.82, 0.95))
+    for sx in (-ix, ix):   # rear legs run up into the back
+        if style == "metal":
+            b.add(_tube((sx, iy, 0.001), (sx, iy + 0.04, back_h), ls / 2, sides=6, caps=True), leg_rgb, "prop", leg_mat)
+        else:
+            b.add(_obox((ls, ls, back_h), (sx, iy + 0.02, back_h / 2 + 0.002), _rot_x(-0.045)), leg_rgb, "prop", leg_mat)
+    b.add(_box((sw, sd, 0.05 if style == "upholstered" else 0.03), (0, 0, sh - 0.015 + (0.01 if style == "upholstered" else 0.0))),
+          seat_rgb, "prop", seat_mat)
+    if style == "upholstered":
+        b.add(_obox((sw - 0.04, 0.05, back_h - sh - 0.1), (0, iy + 0.03, (sh + back_h) / 2 + 0.03), _rot_x(-0.045)),
+              seat_rgb, "prop", "fabric")
+    else:
+        nslat = int(rng.integers(1, 4))
+        for k in range(nslat):
+            z = back_h - 0.06 - k * 0.12
+            b.add(_box((2 * ix, 0.02, 0.07 if nslat > 1 else 0.14), (0, iy + 0.04 * (z / back_h), z)), frame, "prop",
+                  mat if style != "metal" else "matte")
+    if style != "metal":   # stretchers
+        b.add(_box((2 * ix, 0.02, 0.02), (0, -iy, 0.16)), leg_rgb, "prop", leg_mat)
+        b.add(_box((2 * ix, 0.02, 0.02), (0, iy + 0.005, 0.16)), leg_rgb, "prop", leg_mat)
+    return b, [], [_rect(-sw / 2 - 0.02, -sd / 2 - 0.02, sw / 2 + 0.02, sd / 2 + 0.06)]
+
+
+def _build_sofa(spec, rng, ctx):
+    """Upholstered sofa facing -y: ``size`` [w, d, h], ``color``, ``seats`` (1-4 cushions)."""
+    default = (float(rng.uniform(1.8, 2.4)), float(rng.uniform(0.85, 0.95)), float(rng.uniform(0.78, 0.9)))
+    w, d, h = _get_vec(spec, "size", 3, ctx, default=default, lo=0.6, hi=5.0)
+    rgb = _get_color(spec, "color", ctx, _pick(rng, _FABRICS))
+    seats = spec.get("seats", 2 if w < 1.9 else 3)
+    if isinstance(seats, bool) or not isinstance(seats, int) or not 1 <= seats <= 4:
+        raise ValueError(f"{ctx}: 'seats' must be an integer in 1..4, got {seats!r}")
+    b = _Builder()
+    leg_rgb = _pick(rng, ((0.12, 0.12, 0.12), (0.35, 0.24, 0.15), (0.6, 0.6, 0.62)))
+    lz = 0.08
+    _legs(b, (-w / 2 + 0.08, w / 2 - 0.08), (-d / 2 + 0.08, d / 2 - 0.08), 0.0, lz, 0.04, leg_rgb, "metal", round_legs=True, taper=0.7)
+    arm_w, back_d = 0.16, 0.2
+    seat_z = 0.42
+    b.add(_box((w - 2 * arm_w, d - back_d, seat_z - lz), (0, -back_d / 2, (lz + seat_z) / 2)), _shade(rgb, 0.9), "prop", "fabric")
+    b.add(_box((w, back_d, h - lz), (0, d / 2 - back_d / 2, (lz + h) / 2)), _shade(rgb, 0.95), "prop", "fabric")
+    arm_h = min(0.64, h - 0.1)
+    for sx in (-1, 1):
+        b.add(_box((arm_w, d, arm_h - lz), (sx * (w / 2 - arm_w / 2), 0, (lz + arm_h) / 2)), rgb, "prop", "fabric")
+    inner = w - 2 * arm_w
+    cw = inner / seats
+    for k in range(seats):
+        x = -inner / 2 + (k + 0.5) * cw
+        b.add(_box((cw - 0.01, d - back_d - 0.02, 0.12), (x, -back_d / 2 - 0.01, seat_z + 0.06)), _jitter(rgb, rng, 0.03), "prop", "fabric")
+        bc_h = min(0.42, h - seat_z - 0.15)
+        b.add(_obox((cw - 0.02, 0.16, bc_h), (x, d / 2 - back_d - 0.07, seat_z + 0.12 + bc_h / 2), _rot_x(-0.18)),
+              _jitter(rgb, rng, 0.03), "prop", "fabric")
+    accent = _pick(rng, _FABRICS + _BEDDING)
+    for sx in (-1, 1):
+        if rng.random() < 0.6:
+            ph = float(min(0.38, h - seat_z - 0.16))
+            b.add(_obox((0.4, 0.12, ph), (sx * (inner / 2 - 0.25), d / 2 - back_d - 0.2, seat_z + 0.12 + 0.5 * ph),
+                        _rot_z(sx * 0.25) @ _rot_x(-0.3)), accent, "prop", "fabric")
+    return b, [], [_rect(-w / 2 - 0.02, -d / 2 - 0.02, w / 2 + 0.02, d / 2 + 0.02)]
+
+
+def _build_bed(spec, rng, ctx):
+    """Bed with the headboard at +y: ``size`` [w, l, h] (h = mattress top), ``color`` (frame), ``bedding_color``."""
+    default = (float(_pick(rng, (0.9, 1.4, 1.6, 1.8))), float(rng.uniform(1.95, 2.1)), float(rng.uniform(0.5, 0.6)))
+    w, length, h = _get_vec(spec, "size", 3, ctx, default=default, lo=0.5, hi=3.0)
+    frame = _get_color(spec, "color", ctx, _pick(rng, _WOODS + _PAINTED[:2]))
+    bedding = _get_color(spec, "bedding_color", ctx, _pick(rng, _BEDDING))
+    mat = _wood_material(rng)
+    b = _Builder()
+    fz = max(0.15, h - 0.22)     # frame top / mattress bottom
+    _legs(b, (-w / 2 + 0.03, w / 2 - 0.03), (-length / 2 + 0.03, length / 2 - 0.03), 0.0, 0.12, 0.06, frame, mat)
+    b.add(_box((w + 0.04, length + 0.04, fz - 0.12), (0, 0, (0.12 + fz) / 2)), frame, "prop", mat)
+    hb_h = float(rng.uniform(0.9, 1.2))
+    b.add(_box((w + 0.1, 0.06, hb_h), (0, length / 2 + 0.05, hb_h / 2)), _shade(frame, 0.95), "prop", mat)
+    b.add(_box((w, length, h - fz), (0, 0, (fz + h) / 2)), (0.93, 0.93, 0.91), "prop", "fabric")
+    # duvet over the lower 70 %, hanging over the sides
+    dl = 0.72 * length
+    dy = -length / 2 + dl / 2 - 0.02
+    b.add(_box((w + 0.06, dl, 0.05), (0, dy, h + 0.02)), bedding, "prop", "fabric")
+    for sx in (-1, 1):
+        b.add(_box((0.02, dl, 0.28), (sx * (w / 2 + 0.04), dy, h - 0.11)), _shade(bedding, 0.92), "prop", "fabric")
+    b.add(_box((w + 0.06, 0.02, 0.28), (0, -length / 2 - 0.04, h - 0.11)), _shade(bedding, 0.92), "prop", "fabric")
+    b.add(_obox((w + 0.06, 0.12, 0.06), (0, dy + dl / 2 - 0.02, h + 0.03), _rot_x(0.3)), _shade(bedding, 0.97), "prop", "fabric")
+    n_pillows = 1 if w < 1.2 else 2
+    pw = min(0.7, (w - 0.1) / n_pillows - 0.04)
+    for k in range(n_pillows):
+        x = -w / 2 + (k + 0.5) * w / n_pillows
+        b.add(_obox((pw, 0.4, 0.13), (x, length / 2 - 0.25, h + 0.08), _rot_x(0.25)), (0.95, 0.95, 0.94), "prop", "fabric")
+    return b, [], [_rect(-w / 2 - 0.07, -length / 2 - 0.07, w / 2 + 0.07, length / 2 + 0.09)]
+
+
+def _build_shelf(spec, rng, ctx):
+    """Bookshelf, open front at -y: ``size`` [w, d, h], ``color``, ``fill`` (0-1, share of shelf length with books)."""
+    default = (float(rng.uniform(0.8, 1.2)), float(rng.uniform(0.28, 0.36)), float(rng.uniform(1.6, 2.0)))
+    w, d, h = _get_vec(spec, "size", 3, ctx, default=default, lo=0.3, hi=4.0)
+    rgb = _get_color(spec, "color", ctx, _pick(rng, _WOODS + _PAINTED[:3]))
+    fill = _get_num(spec, "fill", ctx, float(rng.uniform(0.55, 0.95)), lo=0.0, hi=1.0)
+    mat = _wood_material(rng)
+    b = _Builder()
+    bt = 0.02
+    for sx in (-1, 1):
+        b.add(_box((bt, d, h), (sx * (w / 2 - bt / 2), 0, h / 2)), rgb, "prop", mat)
+    b.add(_box((w, d, bt), (0, 0, h - bt / 2)), rgb, "prop", mat)
+    b.add(_box((w - 2 * bt, 0.015, h - bt), (0, d / 2 - 0.0075, (h - bt) / 2)), _shade(rgb, 0.85), "prop", mat)
+    plinth = 0.07
+    b.add(_box((w - 2 * bt, d - 0.02, plinth), (0, -0.01, plinth / 2)), _shade(rgb, 0.9), "prop", mat)
+    n_rows = max(2, int(round((h - plinth - bt) / 0.34)))
+    gap = (h - plinth - bt) / n_rows
+    inner = w - 2 * bt
+    books = 0
+    for r in range(n_rows):
+        z0 = plinth + r * gap
+        if r > 0:
+            b.add(_box((inner, d - 0.02, bt), (0, -0.01, z0 + bt / 2)), rgb, "prop", mat)
+        zb = z0 + (bt if r > 0 else 0.0)
+        avail = gap - bt - 0.01
+        row_len = inner * fill * rng.uniform(0.7, 1.2)
+        if rng.random() < 0.15:
+            _clutter(b, rng, -inner / 2, inner / 2, -d / 2 + 0.02, d / 2 - 0.03, zb, int(rng.integers(1, 3)))
+            continue
+        x = -inner / 2 + 0.005 if rng.random() < 0.5 else -inner / 2 + (inner - min(row_len, inner))
+        end = min(inner / 2 - 0.005, x + row_len)
+        while x < end - 0.02 and books < 110:
+            bw = float(rng.uniform(0.018, 0.055))
+            if x + bw > end:
+                break
+            bh = float(min(avail, rng.uniform(0.55, 0.95) * avail))
+            bd = float(min(d - 0.04, rng.uniform(0.15, 0.24)))
+            b.add(_box((bw, bd, bh), (x + bw / 2, -d / 2 + 0.02 + bd / 2, zb + bh / 2)), _jitter(_pick(rng, _BOOKS), rng, 0.1), "prop", "matte")
+            books += 1
+            x += bw + (0.001 if rng.random() < 0.9 else float(rng.uniform(0.02, 0.08)))
+    if h < 1.3:
+        _clutter(b, rng, -w / 2 + 0.05, w / 2 - 0.05, -d / 2 + 0.05, d / 2 - 0.05, h, int(rng.integers(1, 3)))
+    return b, [], [_rect(-w / 2 - 0.02, -d / 2 - 0.02, w / 2 + 0.02, d / 2 + 0.02)]
+
+
+def _doors(b, rng, x0, x1, z0, z1, y, n, rgb, mat, drawers: int = 0) -> None:
+    """Cabinet fronts on the plane ``y`` (facing -y): ``drawers`` rows on top, ``n`` doors below."""
+    handle = (0.72, 0.72, 0.72) if rng.random() < 0.7 else (0.12, 0.12, 0.12)
+    width = (x1 - x0) / n
+    zd = z1
+    if drawers:
+        dh = 0.16
+        for k in range(drawers):
+            za, zb = z1 - (k + 1) * dh, z1 - k * dh
+            for j in range(n):
+                xa, xb = x0 + j * width + 0.003, x0 + (j + 1) * width - 0.003
+                b.add(_box((xb - xa, 0.018, zb - za - 0.006), ((xa + xb) / 2, y - 0.009, (za + zb) / 2)), rgb, "prop", mat)
+                b.add(_box((min(0.12, (xb - xa) * 0.4), 0.025, 0.015), ((xa + xb) / 2, y - 0.03, (za + zb) / 2)), handle, "prop", "metal")
+        zd = z1 - drawers * dh
+    if zd - z0 < 0.1:
+        return
+    for j in range(n):
+        xa, xb = x0 + j * width + 0.003, x0 + (j + 1) * width - 0.003
+        b.add(_box((xb - xa, 0.018, zd - z0 - 0.006), ((xa + xb) / 2, y - 0.009, (z0 + zd) / 2)), rgb, "prop", mat)
+        hx = xb - 0.05 if j % 2 == 0 else xa + 0.05
+        hz = zd - 0.12 if zd - z0 < 1.2 else z0 + (zd - z0) * 0.5
+        b.add(_box((0.015, 0.025, min(0.14, 0.4 * (zd - z0))), (hx, y - 0.03, hz)), handle, "prop", "metal")
+
+
+def _build_cabinet(spec, rng, ctx):
+    """Storage furniture, doors at -y: ``style`` sideboard / wardrobe / kitchen, ``size`` [w, d, h], ``color``.
+
+    ``kitchen`` is a base-unit run with a worktop, a sink and (``upper = true``)
+    wall cabinets above, so it must stand against a wall.
+    """
+    style = _get_style(spec, ctx, ("sideboard", "wardrobe", "kitchen"), rng, (3, 1, 1))
+    defaults = {"sideboard": (float(rng.uniform(1.0, 1.8)), 0.45, float(rng.uniform(0.75, 0.9))),
+                "wardrobe": (float(rng.uniform(0.9, 1.6)), 0.6, float(rng.uniform(1.9, 2.1))),
+                "kitchen": (float(rng.uniform(1.6, 3.0)), 0.6, 0.9)}
+    w, d, h = _get_vec(spec, "size", 3, ctx, default=defaults[style], lo=0.3, hi=6.0)
+    rgb = _get_color(spec, "color", ctx, _pick(rng, _WOODS + _PAINTED))
+    mat = "glossy" if rng.random() < 0.35 else "matte"
+    b = _Builder()
+    plinth = 0.08 if style != "sideboard" else 0.12
+    body = _shade(rgb, 0.92)
+    if style == "sideboard":
+        _legs(b, (-w / 2 + 0.05, w / 2 - 0.05), (-d / 2 + 0.05, d / 2 - 0.05), 0.0, plinth, 0.035, (0.15, 0.15, 0.15), "metal")
+    else:
+        b.add(_box((w - 0.04, d - 0.06, plinth), (0, 0.02, plinth / 2)), (0.15, 0.15, 0.15), "prop", "matte")
+    top_t = 0.03
+    b.add(_box((w, d - 0.02, h - plinth - top_t), (0, 0.01, (plinth + h - top_t) / 2)), body, "prop", mat)
+    n = max(1, int(round(w / (0.5 if style != "wardrobe" else 0.55))))
+    if style == "kitchen":
+        work = _pick(rng, ((0.85, 0.85, 0.83), (0.2, 0.2, 0.21), (0.55, 0.4, 0.25), (0.6, 0.6, 0.6)))
+        b.add(_box((w + 0.02, d + 0.03, 0.04), (0, -0.005, h - 0.02)), work, "prop", "glossy")
+        _doors(b, rng, -w / 2, w / 2, plinth, h - 0.04, -d / 2 + 0.02, n, rgb, mat, drawers=1)
+        # sink and tap
+        sx = float(rng.uniform(-w / 2 + 0.45, w / 2 - 0.45)) if w > 1.0 else 0.0
+        b.add(_box((0.5, 0.4, 0.005), (sx, -0.02, h + 0.001)), (0.7, 0.7, 0.72), "prop", "metal")
+        b.add(_box((0.42, 0.32, 0.004), (sx, -0.02, h + 0.005)), (0.35, 0.35, 0.37), "prop", "metal")
+        b.add(_tube((sx, 0.22, h), (sx, 0.22, h + 0.28), 0.012, sides=6), (0.75, 0.75, 0.77), "prop", "metal")
+        b.add(_tube((sx, 0.22, h + 0.28), (sx, 0.06, h + 0.26), 0.01, sides=6, caps=True), (0.75, 0.75, 0.77), "prop", "metal")
+        if _get_bool(spec, "upper", ctx, True):
+            uz0, uz1, ud = h + 0.55, min(h + 1.3, 2.3), 0.34
+            b.add(_box((w, ud, uz1 - uz0), (0, d / 2 - ud / 2, (uz0 + uz1) / 2)), body, "prop", mat)
+            _doors(b, rng, -w / 2, w / 2, uz0, uz1, d / 2 - ud, n, rgb, mat)
+        else:
+            _clutter(b, rng, -w / 2 + 0.05, sx - 0.3, -d / 2 + 0.08, d / 2 - 0.08, h, 2)
+    else:
+        b.add(_box((w, d, top_t), (0, 0, h - top_t / 2)), rgb, "prop", mat)
+        drawers = 1 if style == "sideboard" and rng.random() < 0.6 else 0
+        _doors(b, rng, -w / 2 + 0.01, w / 2 - 0.01, plinth + 0.01, h - top_t - 0.01, -d / 2 + 0.02, n, rgb, mat, drawers)
+        if style == "sideboard" and _get_bool(spec, "items", ctx, rng.random() < 0.8):
+            _clutter(b, rng, -w / 2 + 0.05, w / 2 - 0.05, -d / 2 + 0.05, d / 2 - 0.05, h, int(rng.integers(1, 4)))
+    return b, [], [_rect(-w / 2 - 0.02, -d / 2 - 0.04, w / 2 + 0.02, d / 2 + 0.02)]
+
+
+def _monitor(b, rng, x, y, z, width, on: bool, yaw: float = 0.0) -> None:
+    """Flat screen on a foot, facing -y, standing on the surface at height ``z``."""
+    sh = width * 0.5625
+    c, s = math.cos(yaw), math.sin(yaw)
+    rot = _rot_z(yaw)
+
+    def at(lx, ly, lz):
+        return (x + c * lx - s * ly, y + s * lx + c * ly, z + lz)
+
+    dark = (0.08, 0.08, 0.09)
+    b.add(_obox((0.22, 0.18, 0.012), at(0, 0.02, 0.006), rot), dark, "prop", "metal")
+    b.add(_obox((0.05, 0.025, 0.12 + sh * 0.25), at(0, 0.06, (0.12 + sh * 0.25) / 2), rot), dark, "prop", "metal")
+    zc = 0.12 + sh * 0.5
+    b.add(_obox((width + 0.02, 0.025, sh + 0.02), at(0, 0.035, zc), rot), dark, "prop", "matte")
+    screen = (0.22, 0.32, 0.48) if on else _SCREEN_OFF
+    b.add(_obox((width, 0.004, sh), at(0, 0.021, zc), rot), screen, "prop", "emissive" if on else "glossy")
+
+
+def _build_desk(spec, rng, ctx):
+    """Office desk (user side at -y) with a monitor, keyboard and a drawer pedestal: ``size``, ``color``, ``monitors`` (0-2), ``screen_on``."""
+    default = (float(rng.uniform(1.2, 1.6)), float(rng.uniform(0.6, 0.75)), float(rng.uniform(0.72, 0.76)))
+    w, d, h = _get_vec(spec, "size", 3, ctx, default=default, lo=0.5, hi=4.0)
+    rgb = _get_color(spec, "color", ctx, _pick(rng, _WOODS + _PAINTED[:3]))
+    monitors = spec.get("monitors", 2 if rng.random() < 0.2 else 1)
+    if isinstance(monitors, bool) or not isinstance(monitors, int) or not 0 <= monitors <= 2:
+        raise ValueError(f"{ctx}: 'monitors' must be 0, 1 or 2, got {monitors!r}")
+    on = _get_bool(spec, "screen_on", ctx, rng.random() < 0.3)
+    mat = _wood_material(rng)
+    b = _Builder()
+    top = 0.03
+    b.add(_box((w, d, top), (0, 0, h - top / 2)), rgb, "prop", mat)
+    frame = (0.2, 0.2, 0.21) if rng.random() < 0.5 else None
+    if frame is not None:   # metal frame: legs and a modesty panel
+        _legs(b, (-w / 2 + 0.05, w / 2 - 0.05), (-d / 2 + 0.05, d / 2 - 0.05), 0.0, h - top, 0.045, frame, "metal")
+        b.add(_box((w - 0.1, 0.015, 0.3), (0, d / 2 - 0.08, h - top - 0.15)), frame, "prop", "metal")
+    else:                   # wood panel ends
+        for sx in (-1, 1):
+            b.add(_box((0.025, d - 0.04, h - top), (sx * (w / 2 - 0.03), 0, (h - top) / 2)), _shade(rgb, 0.92), "prop", mat)
+        b.add(_box((w - 0.1, 0.015, 0.35), (0, d / 2 - 0.06, h - top - 0.2)), _shade(rgb, 0.92), "prop", mat)
+    if w >= 1.1 and rng.random() < 0.7:   # drawer pedestal
+        px = (w / 2 - 0.29) * (1 if rng.random() < 0.5 else -1)
+        b.add(_box((0.4, d - 0.12, h - top - 0.05), (px, 0.02, (h - top - 0.05) / 2 + 0.02)), _shade(rgb, 0.95), "prop", mat)
+        _doors(b, rng, px - 0.2, px + 0.2, 0.04, h - top - 0.04, -d / 2 + 0.08, 1, rgb, mat, drawers=3)
+    mw = float(rng.uniform(0.5, 0.62))
+    my = d / 2 - 0.2
+    xs = [0.0] if monitors == 1 else ([-mw / 2 - 0.02, mw / 2 + 0.02] if monitors == 2 else [])
+    for k, x in enumerate(xs):
+        _monitor(b, rng, x, my, h, mw, on, yaw=0.0 if monitors == 1 else (0.2 if k == 0 else -0.2))
+    if monitors:
+        b.add(_box((0.44, 0.14, 0.02), (0.0, -d / 2 + 0.2, h + 0.01)), (0.12, 0.12, 0.13), "prop", "matte")
+        b.add(_box((0.06, 0.1, 0.03), (0.32, -d / 2 + 0.2, h + 0.015)), (0.12, 0.12, 0.13), "prop", "matte")
+    ext = 0.0 if not monitors else (mw / 2 + 0.01 if monitors == 1 else mw + 0.08)
+    x0 = max(ext, 0.38) + 0.03
+    if rng.random() < 0.7 and w / 2 - 0.05 - x0 > 0.15:
+        side = 1 if rng.random() < 0.5 else -1
+        xa, xb = sorted((side * x0, side * (w / 2 - 0.05)))
+        _clutter(b, rng, xa, xb, -d / 2 + 0.05, d / 2 - 0.05, h, 1)
+    return b, [], [_rect(-w / 2 - 0.02, -d / 2 - 0.02, w / 2 + 0.02, d / 2 + 0.02)]
+
+
+def _build_floor_lamp(spec, rng, ctx):
+    """Standing lamp with a fabric shade and a warm point light (on day and night): ``height``, ``power_w``, ``color`` (shade)."""
+    h = _get_num(spec, "height", ctx, float(rng.uniform(1.4, 1.7)), lo=0.8, hi=2.5)
+    power = _get_num(spec, "power_w", ctx, float(rng.uniform(30.0, 70.0)), lo=0.0, hi=500.0)
+    shade_rgb = _get_color(spec, "color", ctx, _pick(rng, ((0.92, 0.88, 0.78), (0.95, 0.95, 0.93), (0.80, 0.72, 0.60), (0.3, 0.3, 0.32))))
+    metal = _pick(rng, ((0.12, 0.12, 0.12), (0.75, 0.75, 0.76), (0.72, 0.58, 0.32)))
+    b = _Builder()
+    b.add(_lathe([0.15, 0.15, 0.1, 0.0], [0.0, 0.02, 0.03, 0.032], sections=14), metal, "prop", "metal")
+    sh = 0.3
+    b.add(_tube((0, 0, 0.03), (0, 0, h - sh + 0.06), 0.011, sides=6), metal, "prop", "metal")
+    b.add(_lathe([0.22, 0.15], [h - sh, h], sections=16, cap_bottom=False, cap_top=False), shade_rgb, "prop", "fabric")
+    bulb = np.array([0.0, 0.0, h - sh + 0.1])
+    b.add(trimesh.creation.icosphere(subdivisions=1, radius=0.04).apply_translation(bulb), (1.0, 0.92, 0.75), "prop", "emissive")
+    for k in range(3):   # shade spider
+        a = 2 * math.pi * k / 3
+        b.add(_tube(bulb + [0, 0, 0.02], (0.15 * math.cos(a), 0.15 * math.sin(a), h - 0.005), 0.003, sides=3), metal, "prop", "metal")
+    lights = [LightSpec("point", bulb, np.array([0.0, 0.0, -1.0]), _LAMP_LIGHT.copy(), power_w=float(power), size_m=0.04,
+                        night_only=False)]
+    return b, lights, [_rect(-0.2, -0.2, 0.2, 0.2)]
+
+
+def _build_rug(spec, rng, ctx):
+    """A 1 cm rug on the floor (people walk on it: no footprint): ``size`` [w, d], ``color``, ``border_color``."""
+    w, d = _get_vec(spec, "size", 2, ctx, default=(float(rng.uniform(1.4, 2.6)), float(rng.uniform(1.0, 1.8))), lo=0.3, hi=10.0)
+    rgb = _get_color(spec, "color", ctx, _pick(rng, _RUGS))
+    border = _get_color(spec, "border_color", ctx, _shade(rgb, float(rng.choice([0.6, 1.35]))))
+    b = _Builder()
+    b.add(_box((w, d, 0.01), (0, 0, 0.005)), border, "prop", "fabric")
+    bw = float(min(0.12, 0.1 * min(w, d)))
+    b.add(_box((w - 2 * bw, d - 2 * bw, 0.001), (0, 0, 0.0105)), rgb, "prop", "fabric")
+    if rng.random() < 0.5:   # a few pattern bands
+        n = int(rng.integers(2, 5))
+        for k in range(n):
+            y = -d / 2 + bw + (k + 0.5) * (d - 2 * bw) / n
+            b.add(_box((w - 2 * bw - 0.1, 0.05, 0.001), (0, y, 0.0115)), border, "prop", "fabric")
+    return b, [], []
+
+
+def _build_tv(spec, rng, ctx):
+    """Flat TV on a low media console, screen facing -y: ``size`` [w, d, h] (console), ``screen_in`` (diagonal inches), ``screen_on``."""
+    default = (float(rng.uniform(1.2, 1.8)), float(rng.uniform(0.38, 0.45)), float(rng.uniform(0.42, 0.55)))
+    w, d, h = _get_vec(spec, "size", 3, ctx, default=default, lo=0.4, hi=4.0)
+    inches = _get_num(spec, "screen_in", ctx, float(rng.choice([40.0, 43.0, 50.0, 55.0, 65.0])), lo=15.0, hi=100.0)
+    rgb = _get_color(spec, "color", ctx, _pick(rng, _WOODS + _PAINTED[:3]))
+    on = _get_bool(spec, "screen_on", ctx, rng.random() < 0.2)
+    mat = _wood_material(rng)
+    b = _Builder()
+    _legs(b, (-w / 2 + 0.05, w / 2 - 0.05), (-d / 2 + 0.05, d / 2 - 0.05), 0.0, 0.1, 0.035, _shade(rgb, 0.8), mat)
+    b.add(_box((w, d, h - 0.1), (0, 0, (0.1 + h) / 2)), _shade(rgb, 0.94), "prop", mat)
+    n = max(2, int(round(w / 0.45)))
+    _doors(b, rng, -w / 2 + 0.01, w / 2 - 0.01, 0.11, h - 0.01, -d / 2, n, rgb, mat)
+    sw = inches * 0.0254 * 0.8716
+    sh = inches * 0.0254 * 0.4903
+    dark = (0.06, 0.06, 0.065)
+    y = 0.05
+    b.add(_box((min(0.5, w * 0.4), 0.22, 0.015), (0, y, h + 0.0075)), dark, "prop", "metal")
+    b.add(_box((0.06, 0.03, 0.12), (0, y + 0.02, h + 0.07)), dark, "prop", "metal")
+    zc = h + 0.08 + sh / 2
+    b.add(_box((sw + 0.02, 0.04, sh + 0.02), (0, y, zc)), dark, "prop", "matte")
+    b.add(_box((sw, 0.004, sh), (0, y - 0.021, zc)), (0.2, 0.3, 0.45) if on else _SCREEN_OFF, "prop", "emissive" if on else "glossy")
+    if rng.random() < 0.5:   # soundbar
+        b.add(_box((min(sw * 0.8, w - 0.1), 0.09, 0.07), (0, -d / 2 + 0.07, h + 0.035)), (0.1, 0.1, 0.11), "prop", "matte")
+    side = (w - sw) / 2
+    if side > 0.25:
+        _clutter(b, rng, -w / 2 + 0.03, -sw / 2 - 0.02, -d / 2 + 0.05, d / 2 - 0.05, h, 1)
+        _clutter(b, rng, sw / 2 + 0.02, w / 2 - 0.03, -d / 2 + 0.05, d / 2 - 0.05, h, 1)
+    return b, [], [_rect(-w / 2 - 0.02, -d / 2 - 0.02, w / 2 + 0.02, d / 2 + 0.02)]
+
+
+def _build_plant(spec, rng, ctx):
+    """Potted house plant (all ``vegetation``): ``style`` bush / tall / leaves, ``height``, ``color`` (pot)."""
+    style = _get_style(spec, ctx, ("bush", "tall", "leaves"), rng)
+    h = _get_num(spec, "height", ctx, float(rng.uniform(0.5, 1.0) if style == "bush" else rng.uniform(0.9, 1.7)), lo=0.2, hi=3.0)
+    pot_rgb = _get_color(spec, "color", ctx, _pick(rng, _POTS))
+    green = np.asarray(_pick(rng, _GREENS)) * rng.uniform(0.9, 1.25, 3)
+    b = _Builder()
+    pr = float(np.clip(0.14 * h + 0.05, 0.1, 0.28))
+    ph = float(np.clip(0.25 * h, 0.18, 0.45))
+    b.add(_lathe([pr * 0.72, pr, pr, pr * 0.92], [0.0, ph * 0.92, ph, ph], sections=12, cap_top=False), pot_rgb, "vegetation",
+          "glossy" if rng.random() < 0.5 else "matte")
+    b.add(_lathe([pr * 0.92, 0.0], [ph - 0.03, ph - 0.029], sections=12, cap_bottom=False), (0.18, 0.12, 0.08), "vegetation", "matte")
+    meshes = []
+    if style == "leaves":
+        n = int(rng.integers(9, 15))
+        for k in range(n):
+            a = rng.uniform(0, 2 * np.pi)
+            tilt = rng.uniform(0.05, 0.38)
+            length = (h - ph) * rng.uniform(0.6, 1.0)
+            lw = rng.uniform(0.04, 0.08)
+            base = np.array([math.cos(a) * pr * 0.4, math.sin(a) * pr * 0.4, ph - 0.03])
+            axis = np.array([math.sin(tilt) * math.cos(a), math.sin(tilt) * math.sin(a), math.cos(tilt)])
+            side = np.array([-math.sin(a), math.cos(a), 0.0]) * lw
+            p1, p2 = base + axis * length * 0.45, base + axis * length
+            meshes.append(_slab([base - side * 0.3, base + side * 0.3, p1 + side, p2, p1 - side][::1], 0.006))
+    else:
+        if style == "tall":
+            top = h * 0.55
+            b.add(_tube((0, 0, ph - 0.03), (0, 0, top + 0.1), 0.015, 0.01, sides=5), (0.33, 0.24, 0.15), "vegetation", "matte")
+            cz, cr, lumps = top + (h - top) * 0.5, (h - top) * 0.55, int(rng.integers(3, 5))
+        else:
+            cz, cr, lumps = ph + (h - ph) * 0.5, max(pr * 1.3, (h - ph) * 0.55), int(rng.integers(3, 6))
+        for k in range(lumps):
+            if k == 0:
+                c, r = np.array([0.0, 0.0, cz]), cr * 0.8
+            else:
+                a = rng.uniform(0, 2 * np.pi)
+                c = np.array([math.cos(a) * cr * 0.45, math.sin(a) * cr * 0.45, cz + rng.uniform(-0.3, 0.4) * cr])
+                r = cr * rng.uniform(0.45, 0.65)
+            sph = trimesh.creation.icosphere(subdivisions=2, radius=1.0)
+            dirs = np.asarray(sph.vertices)
+            f, phs, amp = _noise_dirs(rng, freq=4.0)
+            noise = (np.sin(dirs @ f.T + phs) * amp).sum(1) / amp.sum()
+            verts = c + dirs * r * (1.0 + 0.2 * noise + 0.1 * rng.uniform(-1, 1, len(dirs)))[:, None]
+            verts[:, 2] = np.clip(verts[:, 2], ph + 0.01, h)
+            meshes.append(_mesh(verts, sph.faces))
+    crown = concatenate([color_mesh(m, (0, 0, 0)) for m in meshes])
+    v = np.asarray(crown.vertices)
+    zf = (v[:, 2] - v[:, 2].min()) / max(1e-6, float(np.ptp(v[:, 2])))
+    rgb = green[None, :] * (0.6 + 0.5 * zf[:, None]) * rng.uniform(0.85, 1.15, (len(v), 1))
+    b.add(_vertex_colored(crown, np.clip(rgb, 0, 1)), None, "vegetation", "foliage")
+    spread = float(np.abs(v[:, :2]).max()) if len(v) else 0.0
+    half = max(pr + 0.05, min(0.6, 0.85 * spread))
+    return b, [], [_rect(-half, -half, half, half)]
+
+
+INDOOR_KINDS: tuple[str, ...] = ("room", "table", "chair", "sofa", "bed", "shelf", "cabinet", "desk", "floor_lamp",
+                                 "rug", "tv", "plant")
+_INDOOR_BUILDERS = {
+    "room": _build_room,
+    "table": _build_table,
+    "chair": _build_chair,
+    "sofa": _build_sofa,
+    "bed": _build_bed,
+    "shelf": _build_shelf,
+    "cabinet": _build_cabinet,
+    "desk": _build_desk,
+    "floor_lamp": _build_floor_lamp,
+    "rug": _build_rug,
+    "tv": _build_tv,
+    "plant": _build_plant,
+}
+
+
 _POINT_BUILDERS = {
     "gate": _build_gate,
     "tent": _build_tent,
@@ -1091,6 +1916,8 @@ _POINT_BUILDERS = {
     "portable_toilet": _build_portable_toilet,
     "flag": _build_flag,
 }
+_POINT_BUILDERS.update(_INDOOR_BUILDERS)
+assert set(INDOOR_KINDS) <= set(POINT_KINDS) and set(POINT_KINDS) == set(_POINT_BUILDERS)
 _SEGMENT_BUILDERS = {"crowd_barrier": _build_crowd_barrier, "fence": _build_fence}
 
 
@@ -1150,7 +1977,9 @@ def build_prop(spec: dict, rng: np.random.Generator, index: int | None = None) -
 # scatter
 # --------------------------------------------------------------------------
 _DEFAULT_SPACING = {"tree": 4.0, "building": 20.0, "tent": 7.0, "food_stall": 6.0, "stage": 25.0,
-                    "lamp_post": 6.0, "bin": 2.0, "bench": 2.5, "portable_toilet": 1.6, "flag": 2.0, "gate": 20.0}
+                    "lamp_post": 6.0, "bin": 2.0, "bench": 2.5, "portable_toilet": 1.6, "flag": 2.0, "gate": 20.0,
+                    "room": 10.0, "table": 2.0, "chair": 0.7, "sofa": 2.5, "bed": 2.5, "shelf": 1.3, "cabinet": 1.8,
+                    "desk": 1.8, "floor_lamp": 1.0, "rug": 2.5, "tv": 2.0, "plant": 0.8}
 _SCATTER_KEYS = {"kind", "count", "region", "min_spacing", "margin", "yaw_deg"}
 
 

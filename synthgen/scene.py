@@ -14,7 +14,6 @@ from __future__ import annotations
 import copy
 import json
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 import trimesh
@@ -34,6 +33,9 @@ GROUND_COLORS = {
     "asphalt": (0.22, 0.22, 0.23),
     "paving": (0.55, 0.52, 0.48),
     "dirt": (0.45, 0.36, 0.25),
+    "wood": (0.52, 0.36, 0.22),
+    "carpet": (0.46, 0.43, 0.39),
+    "tiles": (0.78, 0.77, 0.74),
 }
 
 

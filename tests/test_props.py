@@ -56,7 +56,9 @@ def built(request) -> tuple[str, PropGeometry]:
 
 
 def test_spec_table_covers_every_kind():
-    assert set(SPECS) == set(PROP_KINDS)
+    # outdoor kinds are checked by the generic tests below, indoor kinds (INDOOR_SPECS) at the end of the file
+    assert not set(SPECS) & set(INDOOR_SPECS)
+    assert set(SPECS) | set(INDOOR_SPECS) == set(PROP_KINDS)
 
 
 def test_builds_with_valid_parts(built):
@@ -335,3 +337,227 @@ def test_festival_has_expected_content():
     assert gate_goals and 4 <= gate_goals[0]["lanes"] <= 6
     total = sum(polygon_area(w["polygon"]) for w in cfg["walkable"])
     assert total / 0.7 ** 2 > 1000  # room for 1000 people at 0.7 m spacing
+
+
+# ---------------------------------------------------------------- indoor props
+INDOOR_SPECS = {
+    "room": {"kind": "room", "position": [1.0, -2.0], "yaw_deg": 20.0, "size": [6.0, 5.0, 2.8], "door_wall": "front",
+             "windows": [{"wall": "back", "offset": -1.0, "width": 1.2, "curtains": True},
+                         {"wall": "left", "offset": 0.5, "width": 1.0}]},
+    "table": {"kind": "table", "position": [1.0, 1.0], "yaw_deg": 15.0, "size": [1.6, 0.9, 0.75], "items": True},
+    "chair": {"kind": "chair", "position": [0.5, -0.5], "yaw_deg": 180.0},
+    "sofa": {"kind": "sofa", "position": [-1.0, 2.0], "yaw_deg": 270.0, "size": [2.2, 0.92, 0.85]},
+    "bed": {"kind": "bed", "position": [2.0, 2.0], "yaw_deg": 90.0, "size": [1.6, 2.0, 0.55]},
+    "shelf": {"kind": "shelf", "position": [0.0, 3.0], "size": [1.0, 0.32, 1.9]},
+    "cabinet": {"kind": "cabinet", "position": [-2.0, -1.0], "yaw_deg": 180.0, "style": "kitchen", "size": [2.4, 0.6, 0.9]},
+    "desk": {"kind": "desk", "position": [2.5, -2.0], "yaw_deg": 10.0, "monitors": 2},
+    "floor_lamp": {"kind": "floor_lamp", "position": [-2.5, 2.5], "height": 1.6},
+    "rug": {"kind": "rug", "position": [0.0, 0.0], "yaw_deg": 30.0, "size": [2.0, 1.4]},
+    "tv": {"kind": "tv", "position": [-3.0, 0.0], "yaw_deg": 90.0, "screen_in": 55.0},
+    "plant": {"kind": "plant", "position": [3.0, 3.0], "style": "bush", "height": 0.9},
+}
+INDOOR_STYLES = {"table": ("rect", "round"), "chair": ("wood", "metal", "upholstered", "office"),
+                 "cabinet": ("sideboard", "wardrobe", "kitchen"), "plant": ("bush", "tall", "leaves")}
+
+
+def _indoor_variants():
+    """Every indoor spec, plus every style of the styled kinds, plus unspecified (random) variants."""
+    out = [(kind, spec) for kind, spec in sorted(INDOOR_SPECS.items())]
+    for kind, styles in sorted(INDOOR_STYLES.items()):
+        out += [(f"{kind}-{style}", {"kind": kind, "position": [0.5, 0.5], "style": style}) for style in styles]
+    out += [(f"{kind}-random", {"kind": kind, "position": [0.0, 0.0], "yaw_deg": 45.0}) for kind in sorted(INDOOR_SPECS)]
+    return out
+
+
+INDOOR_VARIANTS = _indoor_variants()
+
+
+@pytest.fixture(scope="module", params=INDOOR_VARIANTS, ids=[name for name, _ in INDOOR_VARIANTS])
+def indoor(request) -> tuple[str, dict, list[PropGeometry]]:
+    name, spec = request.param
+    return spec["kind"], spec, [build_prop(spec, np.random.default_rng(seed)) for seed in range(4)]
+
+
+def test_indoor_kinds_registered():
+    from synthgen.props import INDOOR_KINDS, POINT_KINDS
+
+    assert set(INDOOR_KINDS) == set(INDOOR_SPECS) and set(INDOOR_KINDS) <= set(POINT_KINDS)
+
+
+def test_indoor_builds_with_valid_parts(indoor):
+    kind, spec, geos = indoor
+    for geo in geos:
+        assert 1 <= len(geo.parts) <= 8
+        keys = [(p.semantic, p.material) for p in geo.parts]
+        assert len(keys) == len(set(keys)), f"{kind}: parts not merged per (semantic, material)"
+        for part in geo.parts:
+            assert part.semantic in CLASS_NAMES and part.material in MATERIALS
+            colors = np.asarray(part.mesh.visual.vertex_colors)
+            assert colors.dtype == np.uint8 and colors.shape == (len(part.mesh.vertices), 4)
+            assert len(part.mesh.faces) > 0 and part.mesh.faces.max() < len(part.mesh.vertices)
+            assert np.all(np.isfinite(part.mesh.vertices))
+        assert geo.triangle_count < 2000, f"{kind}: {geo.triangle_count} triangles"
+        zmin = min(np.asarray(p.mesh.vertices)[:, 2].min() for p in geo.parts)
+        assert zmin >= -1e-6, f"{kind}: geometry below the floor ({zmin})"
+        assert geo.height == pytest.approx(max(np.asarray(p.mesh.vertices)[:, 2].max() for p in geo.parts))
+
+
+def test_indoor_semantics_and_materials(indoor):
+    kind, spec, geos = indoor
+    for geo in geos:
+        sems = {p.semantic for p in geo.parts}
+        mats = {(p.semantic, p.material) for p in geo.parts}
+        if kind == "room":
+            assert "building" in sems and sems <= {"building", "prop"}
+            assert ("building", "matte") in mats                 # walls and ceiling
+            assert ("prop", "emissive") in mats                  # the ceiling fixtures glow
+        elif kind == "plant":
+            assert sems == {"vegetation"} and ("vegetation", "foliage") in mats
+        else:
+            assert sems == {"prop"}, f"{kind}: {sems}"
+        if kind == "sofa":
+            assert ("prop", "fabric") in mats
+        if kind == "rug":
+            assert mats == {("prop", "fabric")} and geo.height <= 0.02
+        if kind == "floor_lamp":
+            assert ("prop", "emissive") in mats and ("prop", "fabric") in mats
+        if kind == "desk" and spec.get("monitors", 1):
+            assert ("prop", "glossy") in mats or ("prop", "emissive") in mats   # the screen
+
+
+def test_indoor_proportions():
+    rng = np.random.default_rng(0)
+    expect = {"table": (0.7, 0.8), "chair": (0.8, 1.15), "sofa": (0.75, 0.95), "bed": (0.9, 1.4), "shelf": (1.6, 2.05),
+              "desk": (0.95, 1.5), "floor_lamp": (1.35, 1.75), "tv": (0.9, 1.8), "rug": (0.01, 0.013)}
+    for kind, (lo, hi) in expect.items():
+        for seed in range(5):
+            geo = build_prop({"kind": kind, "position": [0.0, 0.0], **({"style": "rect", "items": False} if kind == "table" else {})},
+                             np.random.default_rng([seed, 9]))
+            assert lo <= geo.height <= hi, f"{kind}: height {geo.height:.2f} not in [{lo}, {hi}]"
+    room = build_prop({"kind": "room", "position": [0.0, 0.0]}, rng)
+    assert 2.5 <= room.height - 0.1 <= 3.2
+
+
+def test_indoor_lights(indoor):
+    kind, spec, geos = indoor
+    for geo in geos:
+        for li in geo.lights:
+            assert isinstance(li, LightSpec) and not li.night_only, f"{kind}: indoor lights are on day and night"
+            assert np.asarray(li.position).shape == (3,) and np.all(np.isfinite(li.position))
+            assert np.linalg.norm(li.direction) == pytest.approx(1.0, abs=1e-6)
+            assert 0.0 < li.position[2] <= geo.height
+        if kind == "room":
+            assert 1 <= len(geo.lights) <= 3
+            for li in geo.lights:
+                assert li.kind == "area" and np.allclose(li.direction, [0.0, 0.0, -1.0])
+                assert 150.0 <= li.power_w <= 400.0
+                assert li.position[2] > geo.height - 0.3   # just under the ceiling
+        elif kind == "floor_lamp":
+            assert len(geo.lights) == 1 and geo.lights[0].kind == "point"
+            assert 10.0 <= geo.lights[0].power_w <= 150.0 and 1.0 < geo.lights[0].position[2] < geo.height
+        else:
+            assert geo.lights == []
+
+
+def test_indoor_footprints(indoor):
+    kind, spec, geos = indoor
+    for geo in geos:
+        if kind == "rug":
+            assert geo.footprints == []
+            continue
+        assert geo.footprints
+        for fp in geo.footprints:
+            assert fp.ndim == 2 and fp.shape[1] == 2 and len(fp) >= 3
+            assert _convex_ccw(fp), f"{kind}: footprint not CCW convex: {fp}"
+        base = np.concatenate([np.asarray(p.mesh.vertices) for p in geo.parts])
+        base = base[base[:, 2] < 0.05][:, :2]
+        assert len(base) > 0, f"{kind}: nothing stands on the floor"
+        inside = np.zeros(len(base), bool)
+        for fp in geo.footprints:
+            c = fp.mean(0)
+            inside |= point_in_polygon(base, c + (fp - c) + np.sign(fp - c) * 0.02)
+        assert inside.all(), f"{kind}: floor vertices outside footprints, e.g. {base[~inside][:3]}"
+        if kind != "room":
+            assert any(point_in_polygon(spec["position"], fp)[0] for fp in geo.footprints), kind
+
+
+def test_room_footprints_are_wall_strips():
+    spec = INDOOR_SPECS["room"]
+    geo = build_prop(spec, np.random.default_rng(0))
+    assert len(geo.footprints) == 4
+    yaw = np.radians(spec["yaw_deg"])
+    rot = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
+    w, d, _ = spec["size"]
+    for fp in geo.footprints:
+        local = (fp - spec["position"]) @ rot            # world -> room frame
+        ext = np.sort(local.max(0) - local.min(0))
+        assert 0.12 <= ext[0] <= 0.2, f"wall strip {ext[0]:.3f} m wide"
+    # the interior (minus the 4 cm trim band) is free floor
+    inner = np.array([[-w / 2 + 0.05, -d / 2 + 0.05], [w / 2 - 0.05, -d / 2 + 0.05],
+                      [w / 2 - 0.05, d / 2 - 0.05], [-w / 2 + 0.05, d / 2 - 0.05]]) @ rot.T + spec["position"]
+    assert not any(polygons_intersect(inner, fp) for fp in geo.footprints)
+    assert not any(point_in_polygon(spec["position"], fp)[0] for fp in geo.footprints)
+    # closed: the shell covers the interior outline from the floor to the ceiling
+    walls = [p for p in geo.parts if (p.semantic, p.material) == ("building", "matte")][0]
+    v = (np.asarray(walls.mesh.vertices)[:, :2] - spec["position"]) @ rot
+    assert v[:, 0].min() <= -w / 2 - 0.1 and v[:, 0].max() >= w / 2 + 0.1
+    assert v[:, 1].min() <= -d / 2 - 0.1 and v[:, 1].max() >= d / 2 + 0.1
+    assert geo.height >= spec["size"][2]
+
+
+@pytest.mark.parametrize("kind", sorted(INDOOR_SPECS))
+def test_indoor_deterministic(kind):
+    a = build_prop(INDOOR_SPECS[kind], np.random.default_rng(3))
+    b = build_prop(INDOOR_SPECS[kind], np.random.default_rng(3))
+    assert [(p.semantic, p.material) for p in a.parts] == [(p.semantic, p.material) for p in b.parts]
+    for pa, pb in zip(a.parts, b.parts):
+        np.testing.assert_array_equal(pa.mesh.vertices, pb.mesh.vertices)
+        np.testing.assert_array_equal(pa.mesh.faces, pb.mesh.faces)
+        np.testing.assert_array_equal(pa.mesh.visual.vertex_colors, pb.mesh.visual.vertex_colors)
+    assert [(li.kind, li.power_w) for li in a.lights] == [(li.kind, li.power_w) for li in b.lights]
+    assert len(a.footprints) == len(b.footprints)
+    for fa, fb in zip(a.footprints, b.footprints):
+        np.testing.assert_array_equal(fa, fb)
+
+
+def test_indoor_yaw_puts_back_on_the_wall():
+    # a shelf with yaw 270 stands against a wall at +x: its back panel is its largest-x geometry
+    geo = build_prop({"kind": "shelf", "position": [3.0, 0.0], "yaw_deg": 270.0, "size": [1.0, 0.3, 1.8]}, np.random.default_rng(0))
+    v = np.concatenate([np.asarray(p.mesh.vertices) for p in geo.parts])
+    assert v[:, 0].max() == pytest.approx(3.15, abs=1e-6) and v[:, 0].min() == pytest.approx(2.85, abs=1e-6)
+    assert np.ptp(v[:, 1]) == pytest.approx(1.0, abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    "spec, match",
+    [
+        ({"kind": "room", "position": [0, 0], "size": [5, 4]}, r"'size' must be a list of 3"),
+        ({"kind": "room", "position": [0, 0], "door_wall": "ceiling"}, r"'door_wall' must be one of"),
+        ({"kind": "room", "position": [0, 0], "size": [4, 4, 2.8], "door_offset": 3.0}, r"door_offset"),
+        ({"kind": "room", "position": [0, 0], "size": [4, 4, 2.8], "windows": [{"wall": "back", "offset": 1.9}]}, r"does not fit"),
+        ({"kind": "room", "position": [0, 0], "windows": [{"wall": "roof", "offset": 0.0}]}, r"'wall' must be one of"),
+        ({"kind": "room", "position": [0, 0], "lights": 9}, r"'lights' must be an integer"),
+        ({"kind": "room", "position": [0, 0], "size": [4, 4, 2.8], "door_wall": "back", "door_offset": 0.0,
+          "windows": [{"wall": "back", "offset": 0.3}]}, r"overlaps the door"),
+        ({"kind": "chair", "position": [0, 0], "style": "throne"}, r"'style' must be one of"),
+        ({"kind": "sofa", "position": [0, 0], "seats": 7}, r"'seats' must be an integer"),
+        ({"kind": "desk", "position": [0, 0], "monitors": 3}, r"'monitors' must be"),
+        ({"kind": "table", "position": [0, 0], "items": "yes"}, r"'items' must be true or false"),
+        ({"kind": "rug", "position": [0, 0], "size": [2.0, 1.0, 0.1]}, r"'size' must be a list of 2"),
+        ({"kind": "plant"}, r"missing required key 'position'"),
+    ],
+)
+def test_indoor_bad_specs_raise(spec, match):
+    with pytest.raises(ValueError, match=match) as info:
+        build_prop(spec, np.random.default_rng(0), index=2)
+    assert "\n" not in str(info.value)
+
+
+def test_indoor_scatter():
+    region = [[-2.0, -2.0], [2.0, -2.0], [2.0, 2.0], [-2.0, 2.0]]
+    specs = scatter_specs({"kind": "plant", "count": 4, "region": region, "height": [0.5, 1.2]}, np.random.default_rng(1))
+    assert len(specs) == 4
+    for s in specs:
+        assert 0.5 <= s["height"] <= 1.2
+        geo = build_prop(s, np.random.default_rng(0))
+        assert {p.semantic for p in geo.parts} == {"vegetation"}

@@ -105,7 +105,10 @@ class CyclesBackend:
         s = bpy.context.scene
         with _quiet():   # selecting Cycles probes for GPU libraries and prints about it
             self._configure(s)
-        self._materials = {name: self._material(name, scene.period) for name in _MATERIAL_PARAMS}
+        # indoors (handheld presets) the room lights set the exposure, whatever the hour
+        self._indoor = scene.preset.get("camera", {}).get("mode") == "handheld"
+        period = "day" if self._indoor else scene.period
+        self._materials = {name: self._material(name, period) for name in _MATERIAL_PARAMS}
         instance, semantic = [0], [CLASS_IDS["sky"]]
         for k, part in enumerate(environment.parts):
             mesh = bpy.data.meshes.new(f"static{k}")
@@ -139,7 +142,7 @@ class CyclesBackend:
             if light.night_only and scene.sun_elevation > 2.0:
                 continue
             self._light(s, k, light)
-        if scene.sun_elevation < 0.0:
+        if scene.sun_elevation < 0.0 and not self._indoor:
             self._mast_light(s, scene.camera, scene.sun_elevation)
 
     def _configure(self, s) -> None:
@@ -263,6 +266,8 @@ class CyclesBackend:
             s.collection.objects.link(obj)
         # exposure: twilight and night are darker scenes; CCTV auto-exposure brightens them
         s.view_settings.exposure = float(np.interp(elevation, [-12.0, -4.0, 2.0, 10.0], [1.6, 2.0, 0.8, -0.3]))
+        if self._indoor:
+            s.view_settings.exposure = 0.0
         s.view_settings.look = "AgX - Medium High Contrast"
 
     def _mast_light(self, s, camera, elevation: float) -> None:
