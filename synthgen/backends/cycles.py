@@ -69,6 +69,22 @@ def _quiet():
             os.close(fd)
 
 
+def _reset_blender() -> None:
+    """Empty Blender (meshes, materials, images, render results) and give freed memory back to
+    the OS, so resident memory stays flat over thousands of sequences."""
+    import ctypes
+    import gc
+
+    with _quiet():
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        bpy.data.orphans_purge(do_recursive=True)
+    gc.collect()
+    try:
+        ctypes.CDLL("libc.so.6").malloc_trim(0)   # glibc keeps freed arenas mapped otherwise
+    except (OSError, AttributeError):
+        pass
+
+
 def _set_mesh(mesh, vertices: np.ndarray, faces: np.ndarray) -> None:
     mesh.vertices.add(len(vertices))
     mesh.vertices.foreach_set("co", np.ascontiguousarray(vertices, dtype=np.float32).ravel())
@@ -99,9 +115,8 @@ class CyclesBackend:
 
     def build(self, scene, environment, people) -> None:
         """Build the Blender scene for one sequence (clears any previous one)."""
-        with _quiet():
-            bpy.ops.wm.read_factory_settings(use_empty=True)
         self._person_meshes.clear()
+        _reset_blender()
         s = bpy.context.scene
         with _quiet():   # selecting Cycles probes for GPU libraries and prints about it
             self._configure(s)
@@ -305,21 +320,27 @@ class CyclesBackend:
 
     # ------------------------------------------------------------------ render
 
-    def render(self, people) -> RenderResult:
-        """Pose the people (rewriting vertex positions only) and render both passes."""
+    def pose(self, people) -> None:
+        """Move the people to this frame's geometry (rewrites vertex positions only)."""
         for person in people:
             mesh = self._person_meshes[person.id]
             mesh.vertices.foreach_set("co", np.ascontiguousarray(person.vertices, dtype=np.float32).ravel())
             mesh.update()
+
+    def render(self, people) -> RenderResult:
+        """Pose the people and render RGB and the ground truth."""
+        self.pose(people)
         s = bpy.context.scene
         with _quiet():   # Cycles probes GPU libraries (and logs about it) on first use of settings
             rgb = self._render_rgb(s)
-            depth, index = self._render_ground_truth(s)
-        sky = index <= 0
-        depth = np.where(sky | (depth >= _CYCLES_NO_HIT), np.inf, depth).astype(np.float32)
-        index = np.clip(index, 0, len(self._index_instance) - 1)
-        return RenderResult(rgb=rgb, depth=depth, instance=self._index_instance[index],
-                            semantic=self._index_semantic[index])
+            depth, instance, semantic = self._render_ground_truth(s)
+        return RenderResult(rgb=rgb, depth=depth, instance=instance, semantic=semantic)
+
+    def render_rgb(self, people) -> np.ndarray:
+        """Pose the people and path-trace only the RGB pass."""
+        self.pose(people)
+        with _quiet():
+            return self._render_rgb(bpy.context.scene)
 
     def _render_rgb(self, s) -> np.ndarray:
         import cv2
@@ -342,7 +363,8 @@ class CyclesBackend:
         image = cv2.imread(s.render.filepath, cv2.IMREAD_COLOR)
         return np.ascontiguousarray(image[..., ::-1])
 
-    def _render_ground_truth(self, s) -> tuple[np.ndarray, np.ndarray]:
+    def _render_ground_truth(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Depth (+inf = sky), instance and semantic from one unfiltered sample per pixel."""
         import OpenEXR
 
         s.cycles.samples = 1
@@ -362,10 +384,13 @@ class CyclesBackend:
             channels = {name: ch.pixels for part in f.parts for name, ch in part.channels.items()}
         depth = np.array(channels[f"{layer}.Depth.Z"], dtype=np.float32)
         index = np.rint(channels[f"{layer}.Object Index.X"]).astype(np.int64)
-        return depth, index
+        sky = index <= 0
+        depth = np.where(sky | (depth >= _CYCLES_NO_HIT), np.inf, depth).astype(np.float32)
+        index = np.clip(index, 0, len(self._index_instance) - 1)
+        return depth, self._index_instance[index], self._index_semantic[index]
 
     def close(self) -> None:
         """Clear Blender's data and remove the temporary folder."""
-        with _quiet():
-            bpy.ops.wm.read_factory_settings(use_empty=True)
+        self._person_meshes.clear()
+        _reset_blender()
         shutil.rmtree(self.tmp, ignore_errors=True)

@@ -11,8 +11,6 @@ Needs both ``bpy`` and ``pyrender``.
 
 from __future__ import annotations
 
-import numpy as np
-
 from . import RenderResult, RenderSettings
 from .cycles import CyclesBackend
 from .raster import RasterBackend
@@ -29,14 +27,9 @@ class CyclesRasterBackend(CyclesBackend):
         super().build(scene, environment, people)
         self._raster.build(scene, environment, people)
 
-    def _render_ground_truth(self, s) -> tuple[np.ndarray, np.ndarray]:
-        # Skip Cycles' ground-truth render: :meth:`render` takes the raster passes instead.
-        h, w = self.settings.height, self.settings.width
-        return np.zeros((h, w), dtype=np.float32), np.zeros((h, w), dtype=np.int64)
-
     def render(self, people) -> RenderResult:
-        """Pose and path-trace RGB with Cycles, then rasterise depth / instance / semantic."""
-        rgb = super().render(people).rgb
+        """Path-trace RGB with Cycles, then rasterise depth / instance / semantic."""
+        rgb = self.render_rgb(people)
         truth = self._raster.render(people)
         return RenderResult(rgb=rgb, depth=truth.depth, instance=truth.instance, semantic=truth.semantic)
 
