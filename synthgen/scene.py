@@ -252,9 +252,10 @@ def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, 
                   rng: np.random.Generator, candidates: int = 12) -> Camera:
     """Sample a CCTV camera that watches the crowd.
 
-    Candidates aim at a point of the preset's target polygon, half the time
-    near a person in it.  The first candidate that sees a reasonable crowd
-    (a quarter of the people, or 30) is taken, so heights, pitches and fields
+    Candidates aim at a point of the preset's target polygon, or half the
+    time at a person, from the preset's ranges of height, pitch, field of view
+    and azimuth.  The first candidate that sees a reasonable crowd
+    (a fifth of the people, or 25, at a usable size) is taken, so heights, pitches and fields
     of view keep their full ranges; otherwise the one that sees most.
     Candidates standing inside a prop's footprint are skipped.
     """
@@ -263,11 +264,10 @@ def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, 
 
         return sample_handheld_camera(width, height, ranges, rng)
     target_poly = np.asarray(ranges["target"], dtype=float)
-    in_target = people_xy[points_in_polygon(people_xy, target_poly)] if len(people_xy) else people_xy
     best, best_score = None, -1.0
     for _ in range(candidates):
-        if len(in_target) and rng.uniform() < 0.5:
-            target = in_target[rng.integers(len(in_target))] + rng.normal(0, 2.0, 2)
+        if len(people_xy) and rng.uniform() < 0.5:
+            target = people_xy[rng.integers(len(people_xy))] + rng.normal(0, 2.0, 2)
         else:
             target = sample_in_polygon(target_poly, 1, rng)[0]
         camera = sample_cctv_camera(width, height, ranges, target, rng)
@@ -276,7 +276,7 @@ def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, 
         score = _people_in_view(camera, people_xy)
         if score > best_score:
             best, best_score = camera, score
-        if score >= min(0.25 * len(people_xy), 30):
+        if score >= min(0.2 * len(people_xy), 25):
             break
     if best is None:   # every candidate stood in a prop: take a fresh one anyway
         best = sample_cctv_camera(width, height, ranges, sample_in_polygon(target_poly, 1, rng)[0], rng)
@@ -284,15 +284,22 @@ def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, 
 
 
 def _people_in_view(camera: Camera, people_xy: np.ndarray) -> float:
-    """How many people's torsos project inside the image (cheap visibility proxy, no occlusion)."""
+    """How many people the camera shows at a usable size: torso inside the image and a
+    projected body height of at least 8% of the image height (occlusion ignored)."""
     from .camera import project
 
     if len(people_xy) == 0:
         return 0.0
-    points = np.concatenate([people_xy, np.full((len(people_xy), 1), 1.1)], axis=1)
-    uv, z = project(points, camera.K, camera.world_to_camera)
-    inside = (z > 0.5) & (uv[:, 0] >= 0) & (uv[:, 0] < camera.width) & (uv[:, 1] >= 0) & (uv[:, 1] < camera.height)
-    return float(inside.sum())
+    n = len(people_xy)
+    feet = np.concatenate([people_xy, np.zeros((n, 1))], axis=1)
+    torso = feet + [0.0, 0.0, 1.1]
+    head = feet + [0.0, 0.0, 1.75]
+    uv, z = project(np.concatenate([feet, torso, head]), camera.K, camera.world_to_camera)
+    uv_feet, uv_torso, uv_head = uv[:n], uv[n:2 * n], uv[2 * n:]
+    inside = (z[n:2 * n] > 0.5) & (uv_torso[:, 0] >= 0) & (uv_torso[:, 0] < camera.width) \
+        & (uv_torso[:, 1] >= 0) & (uv_torso[:, 1] < camera.height)
+    tall = np.abs(uv_feet[:, 1] - uv_head[:, 1]) >= 0.08 * camera.height
+    return float(np.count_nonzero(inside & tall))
 
 
 def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, preset: dict, free: FreeSpace,
