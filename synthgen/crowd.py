@@ -124,6 +124,11 @@ def place_crowd(radii: np.ndarray, free: FreeSpace, goals: list[dict], rng: np.r
     returned slot satisfies ``|p_i - p_j| >= r_i + r_j + MARGIN``.
     """
     n = len(radii)
+    # random placement jams at ~55% area coverage (random sequential adsorption): refuse at once
+    covered = float(np.sum(np.pi * (np.asarray(radii) + MARGIN / 2) ** 2))
+    if covered > 0.55 * free.area:
+        raise PlacementError(f"{n} people need about {covered / 0.55:.0f} m^2 of free ground; "
+                             f"the walkable area has {free.area:.0f} m^2, too small for this crowd")
     slots: list[Slot | None] = [None] * n
     order = rng.permutation(n)
     n_queue = int(round(n * queue_fraction)) if any(g.get("kind") == "gate" for g in goals) else 0
@@ -227,7 +232,10 @@ def _place_clusters(ids, radii, free, goals, rng, slots) -> list[int]:
 def _place_sparse(ids, radii, free, goals, rng, slots) -> list[int]:
     failed = []
     targets = [np.asarray(g["position"], dtype=float) for g in goals]
-    for pid in ids:
+    misses = 0
+    for k, pid in enumerate(ids):
+        if misses >= 25:   # 25 people in a row found no room: the area is full, stop trying
+            return failed + list(ids[k:])
         r = radii[pid]
         placed = False
         for _ in range(8):
@@ -244,8 +252,11 @@ def _place_sparse(ids, radii, free, goals, rng, slots) -> list[int]:
                     break
             if placed:
                 break
-        if not placed:
+        if placed:
+            misses = 0
+        else:
             failed.append(pid)
+            misses += 1
     return failed
 
 
