@@ -314,17 +314,29 @@ def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, p
     track = simulate(np.array([s.position for s in start]), np.array([s.heading for s in start]),
                      radii, np.array([p.appearance.height for p in people]), [p.group for p in people],
                      preset.get("goals", []), free, frames, fps, rng)
+    # idling: standing people turn a little (a few degrees, every few seconds) and cheering
+    # people wave; their feet stay where they are
+    idle_phase = rng.uniform(0, 2 * np.pi, len(start))
+    idle_period = rng.uniform(3.0, 7.0, len(start))
     out = []
     for f in range(frames):
         states = []
+        t = f / fps
         for i, s0 in enumerate(start):
             speed = float(track.speeds_smooth[f, i])
+            heading = float(track.headings[f, i])
             if speed > 0.2:
-                pose = humans.Pose("walk", phase=float(track.phases[f, i]), stride=float(np.clip(speed / 1.3, 0.3, 1.0)))
+                pose = humans.Pose("walk", phase=float(track.phases[f, i]),
+                                   stride=float(np.clip(speed / 1.3, 0.3, 1.0)))
             else:
-                pose = s0.pose if s0.pose.kind != "walk" else humans.Pose("stand")
-            states.append(PersonState(track.positions[f, i].copy(), float(track.headings[f, i]), pose,
-                                      track.velocities[f, i].copy()))
+                wave = np.sin(2 * np.pi * t / idle_period[i] + idle_phase[i])
+                heading += 0.06 * wave
+                if s0.pose.kind == "arms_raised":
+                    pose = humans.Pose("arms_raised", arm_raise=float(np.clip(0.8 + 0.2 * wave, 0.0, 1.0)),
+                                       arms=s0.pose.arms)
+                else:
+                    pose = s0.pose if s0.pose.kind != "walk" else humans.Pose("stand")
+            states.append(PersonState(track.positions[f, i].copy(), heading, pose, track.velocities[f, i].copy()))
         out.append(states)
     return out
 
