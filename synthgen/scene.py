@@ -20,12 +20,13 @@ import trimesh
 
 from . import humans, props
 from .camera import Camera, sample_cctv_camera
-from .crowd import FreeSpace, place_crowd
+from .crowd import FreeSpace, PlacementError, place_crowd
 from .geometry import LightSpec, MeshPart, color_mesh, concatenate, merge_parts
 from .presets import points_in_polygon, sample_in_polygon
 from .timeofday import Site, period, sample_hour, sun_position
 
 SCENE_VERSION = 1
+PLACEMENT_ATTEMPTS = 4
 
 #: sRGB base colours of the ground materials.
 GROUND_COLORS = {
@@ -228,10 +229,21 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
     poses = [humans.sample_pose(rng) for _ in range(crowd)]
     for i in range(crowd):
         radii[i] = humans.build_person(people[i].appearance, poses[i]).footprint_radius
-    free = FreeSpace(walkable, environment.footprints, tuple(preset["ground"]["size"]))
-    slots = place_crowd(radii, free, preset.get("goals", []), rng,
-                        queue_fraction=float(crowd_cfg.get("queue_fraction", 0.25)),
-                        cluster_fraction=float(crowd_cfg.get("cluster_fraction", 0.45)))
+    for attempt in range(PLACEMENT_ATTEMPTS):
+        # random placement can jam in small areas (rooms): retry with new positions, and after
+        # the first failure with everybody standing (the smallest footprint)
+        free = FreeSpace(walkable, environment.footprints, tuple(preset["ground"]["size"]))
+        try:
+            slots = place_crowd(radii, free, preset.get("goals", []), rng,
+                                queue_fraction=float(crowd_cfg.get("queue_fraction", 0.25)),
+                                cluster_fraction=float(crowd_cfg.get("cluster_fraction", 0.45)))
+            break
+        except PlacementError:
+            if attempt == PLACEMENT_ATTEMPTS - 1:
+                raise
+            poses = [p if p.kind == "stand" else humans.Pose("stand") for p in poses]
+            radii = np.array([humans.build_person(people[i].appearance, poses[i]).footprint_radius
+                              for i in range(crowd)])
     for i, slot in enumerate(slots):
         people[i].group = slot.group
         pose = poses[i]

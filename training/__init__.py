@@ -1,8 +1,9 @@
 """Depth cGAN training for synthgen datasets: pix2pix with ROI attention masks.
 
 Importing ``training`` (and ``training.config``, ``training.cli``,
-``training.encoding``, ``training.metrics``, ``training.errors``) does not import
-torch; ``training.networks``, ``models``, ``data``, ``train`` and ``inference`` do.
+``training.encoding``, ``training.metrics``, ``training.errors``,
+``training.finetune``) does not import torch; ``training.networks``, ``models``,
+``data``, ``realdata``, ``train``, ``inference`` and ``experiment`` do.
 
 Modules
 -------
@@ -11,10 +12,13 @@ encoding   DepthEncoding: metres <-> [-1, 1] (linear / log), remap
 metrics    Eigen / KITTI depth metrics (numpy)
 networks   U-Net generator, PatchGAN discriminator, ROI-gated first conv
 models     Pix2PixModel (set_input / optimize_parameters / save / load)
-data       DepthSample, SampleSource, SynthgenSource, DepthDataset
-train      the resumable training loop
+data       DepthSample, SampleSource, SynthgenSource, DepthDataset (incl. temporal stacks)
+realdata   real RGB-D sources: NYU v2 labeled .mat (h5py), RGB/depth pair folders, nyu2_mini
+finetune   --init-from: architecture check, depth-range remap, loading pre-trained weights
+train      the resumable training loop (also fine-tuning)
 inference  Predictor, evaluate
-cli        add_*_args / run_* for train, evaluate, predict
+experiment the transfer-learning experiment (arms, budgets, report)
+cli        add_*_args / run_* for train, evaluate, predict, experiment
 """
 
 from .config import TrainConfig, load_config

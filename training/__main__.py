@@ -1,4 +1,4 @@
-"""``python -m training train|evaluate|predict ...``"""
+"""``python -m training train|evaluate|predict|experiment ...``"""
 
 from .cli import main
 

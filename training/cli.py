@@ -1,7 +1,7 @@
 """Command-line functions: ``add_*_args(parser)`` fill a given argparse parser, ``run_*(args)`` run it.
 
 The ``synthgen`` CLI dispatches to these lazily; ``python -m training
-train|evaluate|predict ...`` uses :func:`main`.  Building the parsers needs no
+train|evaluate|predict|experiment ...`` uses :func:`main`.  Building the parsers needs no
 torch; the ``run_*`` functions import it.  Bad input raises
 :class:`training.errors.UsageError` (exit status 2) before anything is written;
 :func:`main` prints it as ``error: <message>``.
@@ -19,9 +19,48 @@ from .errors import UsageError
 
 # ----------------------------------------------------------------------------- train
 
+DATA_KINDS = ("auto", "synthgen", "nyu-mat", "pairs", "nyu-mini")
+DEPTH_FORMATS = ("mm", "tum", "kitti", "float")
+
+
+def _add_data_args(parser: argparse.ArgumentParser, default_split: str) -> None:
+    parser.add_argument("--data-kind", choices=DATA_KINDS, default="auto",
+                        help="synthgen folder, NYU labeled .mat, folder of RGB/depth pairs, or nyu2_mini "
+                             "(default: auto-detect)")
+    parser.add_argument("--split", choices=("train", "test", "all"), default=None,
+                        help=f"nyu-mat: official splits.mat split; nyu-mini: ids 0-5 train / 6-9 test "
+                             f"(default: {default_split} for those, all otherwise)")
+    parser.add_argument("--splits", default=None, metavar="SPLITS_MAT",
+                        help="nyu-mat: splits.mat (default: next to the .mat)")
+    parser.add_argument("--rgb-pattern", default=None,
+                        help="pairs: RGB path pattern with {id}, e.g. 'image_{id}.png' or 'rgb/{id}.png' "
+                             "(default: auto-detect)")
+    parser.add_argument("--depth-pattern", default=None, help="pairs: depth path pattern, e.g. 'depth_{id}.png'")
+    parser.add_argument("--depth-format", choices=DEPTH_FORMATS, default="mm",
+                        help="pairs: uint16 millimetres (mm), /5000 (tum), /256 (kitti), or float EXR/NPY metres; "
+                             "0 = invalid (default mm)")
+
+
+def _data_kwargs(args: argparse.Namespace, default_split: str) -> dict[str, Any]:
+    """``data_kind``, ``split`` and ``data_options`` for :func:`training.train.train` / ``open_source``."""
+    from .realdata import detect_kind
+
+    kind = args.data_kind if args.data_kind != "auto" else detect_kind(args.data)
+    split = args.split if args.split is not None else (default_split if kind in ("nyu-mat", "nyu-mini") else None)
+    options = {"rgb_pattern": args.rgb_pattern, "depth_pattern": args.depth_pattern,
+               "depth_format": args.depth_format, "splits_path": args.splits}
+    return {"data_kind": kind, "split": split, "data_options": options}
+
+
+def _check_data_path(data: str) -> None:
+    if not Path(data).exists():  # fail fast, before the config or torch are even loaded
+        raise UsageError(f"data {data}: no such directory")
+
+
 def add_train_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Arguments of ``train``."""
-    parser.add_argument("--data", required=True, help="synthgen dataset folder")
+    parser.add_argument("--data", required=True,
+                        help="dataset: synthgen folder, NYU labeled .mat, RGB/depth pair folder, nyu2_mini")
     parser.add_argument("--out", required=True, help="run folder (checkpoints, losses.csv/png, samples)")
     parser.add_argument("--config", default=None,
                         help="TOML config file or bundled name (default, tiny); default: training/configs/default.toml")
@@ -35,6 +74,18 @@ def add_train_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override any config field (repeatable), e.g. --set use_roi_mask=false")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_data_args(parser, "train")
+    ft = parser.add_argument_group("fine-tuning")
+    ft.add_argument("--init-from", default=None, metavar="CKPT",
+                    help="start G from this pre-trained checkpoint (new optimizers, step 0); without --config "
+                         "its config is the base, with max_depth reset to the new data's default")
+    ft.add_argument("--init-discriminator", action="store_true",
+                    help="also load D from --init-from (default: D is re-initialised)")
+    ft.add_argument("--freeze-encoder-epochs", type=int, default=None, metavar="K",
+                    help="keep the generator encoder fixed for the first K epochs")
+    ft.add_argument("--remap-output", choices=("affine", "keep"), default="affine",
+                    help="depth range change: exact affine map after tanh (default) or keep the weights as they "
+                         "are and let fine-tuning adapt (see docs/training.md)")
     return parser
 
 
@@ -42,8 +93,9 @@ def _train_config(args: argparse.Namespace) -> Any:
     from .config import load_config, parse_override
 
     overrides: dict[str, Any] = dict(parse_override(s) for s in args.set)
-    for arg, key in (("epochs", "n_epochs"), ("epochs_decay", "n_epochs_decay"), ("size", "size"), ("seed", "seed")):
-        if getattr(args, arg) is not None:
+    for arg, key in (("epochs", "n_epochs"), ("epochs_decay", "n_epochs_decay"), ("size", "size"), ("seed", "seed"),
+                     ("freeze_encoder_epochs", "freeze_encoder_epochs")):
+        if getattr(args, arg, None) is not None:
             overrides[key] = getattr(args, arg)
     if args.resume and args.config is None:
         from .train import latest_checkpoint, peek_config
@@ -52,17 +104,29 @@ def _train_config(args: argparse.Namespace) -> Any:
         if not ckpt.is_file():
             raise UsageError(f"--resume: {ckpt} does not exist (nothing to resume)")
         return peek_config(ckpt).replace(**overrides)
+    if getattr(args, "init_from", None) is not None and args.config is None:
+        from .finetune import base_config_from
+
+        if not Path(args.init_from).is_file():
+            raise UsageError(f"--init-from {args.init_from}: no such file")
+        return base_config_from(args.init_from, **overrides)
     return load_config(args.config, **overrides)
 
 
 def run_train(args: argparse.Namespace) -> int:
     """Run ``train``; returns the exit status (0)."""
-    if not Path(args.data).is_dir():  # fail fast, before the config or torch are even loaded
-        raise UsageError(f"data {args.data}: no such directory")
+    _check_data_path(args.data)
+    if args.init_from is not None and args.resume:
+        raise UsageError("--init-from with --resume: a resumed run continues from its own checkpoint")
+    if args.init_from is not None and not Path(args.init_from).is_file():
+        raise UsageError(f"--init-from {args.init_from}: no such file")
+    data = _data_kwargs(args, "train")
     cfg = _train_config(args)
     from .train import train
 
-    result = train(cfg, args.data, args.out, resume=args.resume, progress=not args.no_progress)
+    result = train(cfg, args.data, args.out, resume=args.resume, progress=not args.no_progress,
+                   init_from=args.init_from, init_discriminator=args.init_discriminator,
+                   remap_output=args.remap_output, **data)
     print(f"trained {result.epochs} epochs ({result.steps} steps); checkpoint: {result.checkpoint}")
     return 0
 
@@ -72,7 +136,8 @@ def run_train(args: argparse.Namespace) -> int:
 def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Arguments of ``evaluate``."""
     parser.add_argument("--checkpoint", required=True, help="checkpoint .pt (e.g. RUN/checkpoints/latest.pt)")
-    parser.add_argument("--data", required=True, help="synthgen dataset folder")
+    parser.add_argument("--data", required=True,
+                        help="dataset: synthgen folder, NYU labeled .mat, RGB/depth pair folder, nyu2_mini")
     parser.add_argument("--out", default=None, help="write the metrics as JSON to this file")
     parser.add_argument("--mask", choices=("roi", "ones"), default="roi",
                         help="gate input: the ROI mask (default) or all ones (as for real photos)")
@@ -83,6 +148,7 @@ def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
     parser.add_argument("--limit", type=int, default=None, help="evaluate only the first N frames")
     parser.add_argument("--device", default=None, choices=("cpu", "cuda", "auto"), help="override the device")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_data_args(parser, "test")
     return parser
 
 
@@ -90,20 +156,21 @@ def run_evaluate(args: argparse.Namespace) -> int:
     """Run ``evaluate``: print a metrics table, optionally save JSON; returns 0."""
     if not Path(args.checkpoint).is_file():
         raise UsageError(f"checkpoint {args.checkpoint}: no such file")
-    if not Path(args.data).is_dir():
-        raise UsageError(f"data {args.data}: no such directory")
+    _check_data_path(args.data)
     if args.out is not None and Path(args.out).is_dir():
         raise UsageError(f"--out {args.out}: is a directory (expected a .json file name)")
-    from .data import SynthgenSource
+    data = _data_kwargs(args, "test")
     from .inference import Predictor, evaluate, save_json_atomic
     from .metrics import format_table
+    from .realdata import open_source
 
-    source = SynthgenSource(args.data)
+    source = open_source(args.data, data["data_kind"], data["split"], **data["data_options"])
     predictor = Predictor(args.checkpoint, device=args.device)
     result = evaluate(predictor, source, args.mask, eigen_crop=args.eigen_crop, median_scaling=args.median_scaling,
                       min_depth=args.min_depth, max_depth=args.max_depth, limit=args.limit,
                       progress=not args.no_progress)
     result["checkpoint"], result["data"] = str(args.checkpoint), str(args.data)
+    result["data_kind"], result["split"] = data["data_kind"], data["split"]
     m = result["metrics"]
     print(f"{m['n_images']} images ({m['n_skipped']} without valid pixels), mask={args.mask}, "
           f"depth cap {result['settings']['max_depth']:g} m")
@@ -158,17 +225,61 @@ def run_predict(args: argparse.Namespace) -> int:
     return 0
 
 
+# ----------------------------------------------------------------------------- experiment
+
+def add_experiment_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Arguments of ``experiment`` (sub-commands: ``transfer``)."""
+    sub = parser.add_subparsers(dest="experiment", required=True)
+    p = sub.add_parser("transfer", help="synthetic pre-training -> real fine-tuning, 5 arms x seeds",
+                       description="Train the transfer-learning arms with equal fine-tuning budgets and "
+                                   "identical seeds, evaluate them on the same held-out real images, write "
+                                   "RUN/results.md, results.json, curves.png, samples.png.")
+    p.add_argument("--synthetic", required=True, help="synthgen dataset for pre-training (outdoor)")
+    p.add_argument("--synthetic-indoor", default=None, help="synthgen dataset of the indoor preset (arm e)")
+    p.add_argument("--real", required=True,
+                   help="real RGB-D data: nyu2_mini folder (6 train / 4 test), NYU labeled .mat "
+                        "(official split; splits.mat beside it) or a pairs folder (--real-test needed)")
+    p.add_argument("--real-kind", choices=DATA_KINDS, default="auto", help="kind of --real (default auto)")
+    p.add_argument("--real-test", default=None,
+                   help="held-out real data for a pairs --real (same kind); nyu-mini/nyu-mat use their split")
+    p.add_argument("--depth-format", choices=DEPTH_FORMATS, default="mm", help="pairs: depth encoding")
+    p.add_argument("--out", required=True, help="experiment folder (must not hold results yet)")
+    p.add_argument("--budget", choices=("tiny", "small", "full"), default="small",
+                   help="tiny: seconds (tests); small: < 90 min on a 2-core CPU at 128 px; full: GPU")
+    p.add_argument("--seeds", type=int, default=2, help="number of seeds (0, 1, ...; default 2)")
+    p.add_argument("--arms", default="abcde", help="subset of arms to run, e.g. 'ab' (default abcde)")
+    p.add_argument("--eigen-crop", action="store_true", help="evaluate inside the scaled NYU Eigen crop")
+    p.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")
+    p.add_argument("--device", choices=("cpu", "cuda", "auto"), default=None,
+                   help="override the budget's device (small/tiny: cpu, full: auto)")
+    return parser
+
+
+def run_experiment(args: argparse.Namespace) -> int:
+    """Run ``experiment transfer``; returns 0."""
+    if args.experiment != "transfer":
+        raise UsageError(f"unknown experiment {args.experiment!r}")
+    import os
+
+    # OpenMP spin-waiting makes torch 5-10x slower on a CPU shared with other jobs (docs/training.md)
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    from .experiment import run_transfer_cli
+
+    return run_transfer_cli(args)
+
+
 # ----------------------------------------------------------------------------- main
 
 COMMANDS = {
     "train": (add_train_args, run_train, "train the depth pix2pix model on a synthgen dataset"),
     "evaluate": (add_evaluate_args, run_evaluate, "depth metrics of a checkpoint on a synthgen dataset"),
     "predict": (add_predict_args, run_predict, "predict metric depth (EXR + PNG) for images"),
+    "experiment": (add_experiment_args, run_experiment, "run a training experiment (transfer)"),
 }
 
 
 def build_parser(prog: str = "python -m training") -> argparse.ArgumentParser:
-    """The ``train | evaluate | predict`` parser."""
+    """The ``train | evaluate | predict | experiment`` parser."""
     parser = argparse.ArgumentParser(prog=prog, description="Depth cGAN (pix2pix with ROI attention masks).")
     sub = parser.add_subparsers(dest="command", required=True)
     for name, (add, run, help_) in COMMANDS.items():

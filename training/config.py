@@ -53,6 +53,17 @@ class TrainConfig:
     flip_vertical : bool
         Random vertical flips (p = 0.5) in training (off by default: CCTV views
         have a strong up/down prior).
+    temporal_frames : int
+        k previous frames stacked with the current one as the generator input
+        (3 (k + 1) channels: current, previous, ..., k-th previous).  Synthgen
+        sequences supply real previous frames (the first frames of a sequence
+        repeat the earliest one); data without sequences (photos, NYU) and
+        ``predict`` repeat the current frame k times.  0: single-frame model.
+        The discriminator always sees the current frame only.
+    samples_per_epoch : int
+        Samples drawn per epoch (0: one pass over the data).  More than the data
+        size concatenates further seeded permutations, so a tiny real set (6
+        images) can have long epochs without writing a checkpoint every 3 steps.
 
     Model
     -----
@@ -79,6 +90,11 @@ class TrainConfig:
         starts as the identity; ``"normal"``: N(0, init_gain) like the others.
     init_gain : float
         Std of the N(0, gain) weight init (BatchNorm gamma ~ N(1, gain)).
+    output_scale, output_shift : float
+        Fixed affine map after the generator's tanh, ``e = scale * tanh(z) + shift``
+        (identity by default).  Set by fine-tuning with ``--remap-output affine``
+        so that a pre-trained generator predicts the same metres under the new
+        depth encoding; not meant to be set by hand.
 
     Losses
     ------
@@ -113,6 +129,9 @@ class TrainConfig:
         epochs = n_epochs + n_epochs_decay.
     batch_size : int
         Images per step (pix2pix uses 1).
+    freeze_encoder_epochs : int
+        Fine-tuning: keep the generator's encoder (first conv, gate and all down
+        levels) fixed for the first k epochs; only the decoder (and D) learn.
 
     Run
     ---
@@ -143,6 +162,8 @@ class TrainConfig:
     min_depth: float = 0.1
     flip_horizontal: bool = True
     flip_vertical: bool = False
+    temporal_frames: int = 0
+    samples_per_epoch: int = 0
     # model
     ngf: int = 64
     ndf: int = 64
@@ -153,6 +174,8 @@ class TrainConfig:
     use_roi_mask: bool = True
     roi_gate_init: str = "box"
     init_gain: float = 0.02
+    output_scale: float = 1.0
+    output_shift: float = 0.0
     # losses
     gan_mode: str = "vanilla"
     lambda_l1: float = 100.0
@@ -169,6 +192,7 @@ class TrainConfig:
     n_epochs: int = 100
     n_epochs_decay: int = 100
     batch_size: int = 1
+    freeze_encoder_epochs: int = 0
     # run
     seed: int = 0
     num_workers: int = 0
@@ -206,7 +230,8 @@ class TrainConfig:
             if getattr(self, name) < 1:
                 raise UsageError(f"config {name} = {getattr(self, name)}: must be >= 1")
         for name in ("n_epochs", "n_epochs_decay", "num_workers", "checkpoint_every", "save_epoch_freq",
-                     "n_dropout_blocks", "n_grid_samples"):
+                     "n_dropout_blocks", "n_grid_samples", "temporal_frames", "samples_per_epoch",
+                     "freeze_encoder_epochs"):
             if getattr(self, name) < 0:
                 raise UsageError(f"config {name} = {getattr(self, name)}: must be >= 0")
         if self.log_every < 1:
@@ -215,6 +240,8 @@ class TrainConfig:
             raise UsageError("config n_epochs + n_epochs_decay must be >= 1")
         if not 0.0 <= self.dropout < 1.0:
             raise UsageError(f"config dropout = {self.dropout}: must be in [0, 1)")
+        if not (math.isfinite(self.output_scale) and self.output_scale > 0 and math.isfinite(self.output_shift)):
+            raise UsageError("config output_scale must be a positive number and output_shift finite")
         if self.real_label_low > self.real_label_high:
             raise UsageError("config real_label_low must be <= real_label_high")
 

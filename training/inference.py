@@ -39,7 +39,8 @@ class Predictor:
         self.epoch = int(ckpt.get("epoch", 0))
 
     @torch.no_grad()
-    def predict(self, rgb: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
+    def predict(self, rgb: np.ndarray, mask: np.ndarray | None = None,
+                previous: Sequence[np.ndarray] | None = None) -> np.ndarray:
         """Depth in metres for one image of any size.
 
         The image is resized to S x S, the prediction decoded and resized back
@@ -50,6 +51,10 @@ class Predictor:
         rgb : (H, W, 3) uint8
         mask : (H, W) bool, optional
             Gate input (synthgen ROI); None -> all ones (real photos).
+        previous : sequence of (H, W, 3) uint8, optional
+            Temporal model: the k previous frames, nearest first.  None (or
+            fewer than k): the current frame (or the last given one) is repeated,
+            i.e. single-frame prediction.
 
         Returns
         -------
@@ -57,6 +62,11 @@ class Predictor:
         """
         h, w = rgb.shape[:2]
         x = rgb_to_tensor(_resize_rgb(rgb, self.size, self.size))[None]
+        k = self.cfg.temporal_frames
+        if k > 0 and previous:
+            prev = [rgb_to_tensor(_resize_rgb(p, self.size, self.size))[None] for p in list(previous)[:k]]
+            prev += [prev[-1]] * (k - len(prev))
+            x = torch.cat([x, *prev], dim=1)
         gate = None
         if mask is not None and self.cfg.use_roi_mask:
             m = _resize_nearest(np.asarray(mask, dtype=bool), self.size, self.size)
@@ -76,8 +86,9 @@ def evaluate(predictor: Predictor, source: SampleSource, mask_mode: str = "roi",
     Parameters
     ----------
     mask_mode : {"roi", "ones"}
-        Gate input: the sample's valid mask (synthetic data has one) or all ones
-        (what a real photo gets).  The metric mask is always the valid mask.
+        Gate input: the sample's valid mask restricted to depths the model's
+        encoding represents (``<= max_depth``; exactly the training mask), or all
+        ones (what a real photo gets).  The metric mask is always the valid mask.
     min_depth, max_depth : float
         Metric caps; ``max_depth`` None -> the model's encoding max_depth.
     limit : int, optional
@@ -97,7 +108,9 @@ def evaluate(predictor: Predictor, source: SampleSource, mask_mode: str = "roi",
     per_image: dict[str, Any] = {}
     for i in tqdm(range(n), desc="evaluate", disable=not progress, leave=False):
         s = source.load(i)
-        pred = predictor.predict(s.rgb, s.valid if mask_mode == "roi" else None)
+        # the gate gets what it got in training: valid AND representable by the encoding
+        gate = (s.valid & predictor.encoding.valid(s.depth)) if mask_mode == "roi" else None
+        pred = predictor.predict(s.rgb, gate)
         per_image[s.key or str(i)] = acc.add(pred, s.depth, s.valid)
     return {"metrics": acc.summary(), "per_image": per_image,
             "settings": {"mask": mask_mode, "eigen_crop": eigen_crop, "median_scaling": median_scaling,

@@ -99,8 +99,10 @@ class Pix2PixModel:
     def __init__(self, cfg: TrainConfig, encoding: DepthEncoding, is_train: bool = True) -> None:
         self.cfg, self.encoding, self.is_train = cfg, encoding, is_train
         self.device = resolve_device(cfg.device)
-        self.netG = UnetGenerator(cfg.size, 3, 1, cfg.ngf, cfg.norm, cfg.dropout, cfg.n_dropout_blocks,
-                                  cfg.use_roi_mask, cfg.roi_gate_init, cfg.init_gain).to(self.device)
+        self.in_channels = 3 * (1 + cfg.temporal_frames)
+        self.netG = UnetGenerator(cfg.size, self.in_channels, 1, cfg.ngf, cfg.norm, cfg.dropout,
+                                  cfg.n_dropout_blocks, cfg.use_roi_mask, cfg.roi_gate_init, cfg.init_gain,
+                                  cfg.output_scale, cfg.output_shift).to(self.device)
         self.model_names = ["G"]
         if is_train:
             self.netD = NLayerDiscriminator(4, cfg.ndf, cfg.n_layers_d, cfg.norm, cfg.use_roi_mask,
@@ -126,9 +128,13 @@ class Pix2PixModel:
         ----------
         batch : dict
             ``rgb`` (B, 3, S, S) in [-1, 1]; ``depth`` (B, 1, S, S) encoded; ``mask``
-            (B, 1, S, S) float 0/1; optional ``gate`` (B, 1, S, S) gate input (default: ``mask``).
+            (B, 1, S, S) float 0/1; optional ``gate`` (B, 1, S, S) gate input (default: ``mask``);
+            optional ``rgb_in`` (B, 3 (k + 1), S, S) temporal generator input (default:
+            ``rgb`` repeated k + 1 times).
         """
         self.real_A = batch["rgb"].to(self.device)
+        rgb_in = batch.get("rgb_in")
+        self.input_A = self.stack_input(rgb_in.to(self.device) if rgb_in is not None else self.real_A)
         self.real_B = batch["depth"].to(self.device) if "depth" in batch else None
         mask = batch.get("mask")
         self.mask = (mask.to(self.device).float() if mask is not None else
@@ -137,9 +143,26 @@ class Pix2PixModel:
         self.gate = gate.to(self.device).float() if gate is not None else None
         self.keys = batch.get("key")
 
+    def stack_input(self, rgb: torch.Tensor) -> torch.Tensor:
+        """The generator input: ``rgb`` as is, or a single frame (B, 3, ...) repeated k + 1 times."""
+        if rgb.shape[1] == self.in_channels:
+            return rgb
+        if rgb.shape[1] == 3:
+            return rgb.repeat(1, self.in_channels // 3, 1, 1)
+        raise ValueError(f"generator input has {rgb.shape[1]} channels; the model takes 3 or {self.in_channels}")
+
+    def set_encoder_trainable(self, flag: bool) -> None:
+        """Freeze (False) or unfreeze the generator's encoder (``freeze_encoder_epochs``).
+
+        Frozen parameters get no gradient (``None``), so Adam leaves them and their
+        moment estimates untouched.
+        """
+        for p in self.netG.encoder_parameters():
+            p.requires_grad_(flag)
+
     def forward(self) -> None:
-        """``fake_B = G(real_A, gate)``."""
-        self.fake_B = self.netG(self.real_A, self.gate)
+        """``fake_B = G(input_A, gate)`` (``input_A``: the current frame, or the temporal stack)."""
+        self.fake_B = self.netG(self.input_A, self.gate)
 
     def _for_d(self, depth: torch.Tensor) -> torch.Tensor:
         # Invalid pixels become +1 ("far") in real and fake alike: D cannot use them.
@@ -220,12 +243,14 @@ class Pix2PixModel:
     def predict_encoded(self, rgb: torch.Tensor, gate: torch.Tensor | None = None) -> torch.Tensor:
         """G in eval mode: (B, 3, S, S) in [-1, 1] (+ gate mask) -> (B, 1, S, S) encoded depth.
 
-        Restores the previous train/eval mode afterwards.
+        ``rgb`` may also be the full temporal stack (B, 3 (k + 1), S, S); a single
+        frame is repeated for a temporal generator.  Restores the previous
+        train/eval mode afterwards.
         """
         was_training = self.netG.training
         self.netG.eval()
         try:
-            return self.netG(rgb.to(self.device), None if gate is None else gate.to(self.device))
+            return self.netG(self.stack_input(rgb.to(self.device)), None if gate is None else gate.to(self.device))
         finally:
             self.netG.train(was_training)
 
@@ -283,6 +308,9 @@ def save_atomic(obj: Any, path: str | os.PathLike) -> None:
             torch.save(obj, f)
             f.flush()
             os.fsync(f.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the file normal permissions
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

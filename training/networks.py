@@ -115,17 +115,26 @@ class UnetGenerator(nn.Module):
         Gate the first conv with the mask (:class:`RoiGatedConv`).
     gate_init : str
     init_gain : float
+    output_scale, output_shift : float
+        Fixed affine map after the tanh (``scale * tanh(z) + shift``; identity by
+        default).  Fine-tuning uses it to re-express a pre-trained generator's
+        output under another depth encoding exactly (see ``training.finetune``).
+        They are not parameters: the checkpoint's config stores them.
 
     Shapes
     ------
-    forward(rgb (B, 3, S, S) in [-1, 1], mask (B, 1, S, S) 0/1 or None) -> (B, 1, S, S) in [-1, 1]
+    forward(rgb (B, in_channels, S, S) in [-1, 1], mask (B, 1, S, S) 0/1 or None) -> (B, 1, S, S),
+    in [-1, 1] for the identity output map (in [shift - scale, shift + scale] otherwise).
+    ``in_channels = 3 (k + 1)`` for a temporal generator: the current frame and k previous ones.
     """
 
     def __init__(self, size: int, in_channels: int = 3, out_channels: int = 1, ngf: int = 64,
                  norm: str = "instance", dropout: float = 0.5, n_dropout_blocks: int = 3,
-                 use_roi_mask: bool = True, gate_init: str = "box", init_gain: float = 0.02) -> None:
+                 use_roi_mask: bool = True, gate_init: str = "box", init_gain: float = 0.02,
+                 output_scale: float = 1.0, output_shift: float = 0.0) -> None:
         super().__init__()
-        self.size = size
+        self.size, self.in_channels = size, in_channels
+        self.output_scale, self.output_shift = float(output_scale), float(output_shift)
         self.num_downs = n = num_downs_for_size(size)
         use_bias = norm == "instance"  # BatchNorm has its own shift
         ch = [ngf * min(2 ** i, 8) for i in range(n)]  # channels after down level i
@@ -156,7 +165,14 @@ class UnetGenerator(nn.Module):
         y = skips.pop()
         for up in self.ups:
             y = torch.cat([skips.pop(), up(y)], dim=1)  # skip first, as pix2pix
-        return self.final(y)
+        y = self.final(y)
+        if self.output_scale != 1.0 or self.output_shift != 0.0:
+            y = y * self.output_scale + self.output_shift
+        return y
+
+    def encoder_parameters(self) -> list[nn.Parameter]:
+        """Parameters of the encoder: the first (gated) conv and every down level."""
+        return list(self.first.parameters()) + list(self.downs.parameters())
 
 
 class NLayerDiscriminator(nn.Module):

@@ -32,7 +32,7 @@ import torch
 from torch.utils.data import DataLoader
 
 from .config import TrainConfig
-from .data import DepthDataset, SynthgenSource, collate, epoch_batches
+from .data import DepthDataset, collate, epoch_batches
 from .encoding import DepthEncoding
 from .errors import UsageError
 from .models import Pix2PixModel, read_checkpoint
@@ -42,6 +42,8 @@ from .viz import colourize_depth, make_grid, mask_to_rgb, plot_losses
 #: change neither the model nor the data stream; ``n_epochs*`` extend or shorten training).
 RESUMABLE_FIELDS = frozenset({"n_epochs", "n_epochs_decay", "checkpoint_every", "save_epoch_freq",
                               "num_workers", "log_every", "n_grid_samples", "device"})
+#: Fields a resumed run always takes from the checkpoint (set by fine-tuning, not by the user).
+CHECKPOINT_FIELDS = frozenset({"output_scale", "output_shift"})
 
 CSV_COLUMNS = ["epoch", "step", "G_GAN", "G_L1", "D_real", "D_fake", "lr_G", "lr_D"]
 
@@ -156,7 +158,8 @@ def sample_grid(model: Pix2PixModel, dataset: DepthDataset, indices: list[int]) 
     enc = model.encoding
     for i in indices:
         item = dataset[i]
-        pred = model.predict_encoded(item["rgb"][None], item["mask"][None])[0, 0].float().cpu().numpy()
+        pred = model.predict_encoded(item.get("rgb_in", item["rgb"])[None], item["mask"][None])[0, 0]
+        pred = pred.float().cpu().numpy()
         rgb = ((item["rgb"].numpy().transpose(1, 2, 0) + 1.0) * 127.5).round().clip(0, 255).astype(np.uint8)
         mask = item["mask"][0].numpy() > 0.5
         rows.append([rgb, colourize_depth(item["depth_m"][0].numpy(), enc.max_depth, mask),
@@ -167,16 +170,34 @@ def sample_grid(model: Pix2PixModel, dataset: DepthDataset, indices: list[int]) 
 # ----------------------------------------------------------------------------- train
 
 def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, resume: bool = False,
-          on_step: Callable[[int, Pix2PixModel], None] | None = None, progress: bool = True) -> TrainResult:
+          on_step: Callable[[int, Pix2PixModel], None] | None = None, progress: bool = True,
+          data_kind: str = "auto", split: str | None = None, source: Any = None,
+          init_from: str | os.PathLike | None = None, init_discriminator: bool = False,
+          remap_output: str = "affine", data_options: dict[str, Any] | None = None) -> TrainResult:
     """Train (or continue training) a depth pix2pix model.
 
     Parameters
     ----------
     cfg : TrainConfig
         On ``resume`` it must equal the checkpoint's config except for
-        :data:`RESUMABLE_FIELDS`.
+        :data:`RESUMABLE_FIELDS` (and :data:`CHECKPOINT_FIELDS`, taken from it).
     data : path-like
-        synthgen dataset folder.
+        Dataset: a synthgen folder, an NYU ``.mat``, a folder of RGB/depth pairs
+        or nyu2_mini (see ``data_kind``).
+    data_kind : {"auto", "synthgen", "nyu-mat", "pairs", "nyu-mini"}
+    split : {"train", "test", "all"} or None
+        For ``nyu-mat`` / ``nyu-mini`` (None: ``all``).
+    source : SampleSource, optional
+        Use this source instead of opening ``data`` (``data`` is then only recorded).
+    init_from : path-like, optional
+        Fine-tune: start the generator (and with ``init_discriminator`` the
+        discriminator) from this checkpoint, with new optimizers and schedulers
+        (see :mod:`training.finetune`).  Not with ``resume``.
+    remap_output : {"affine", "keep"}
+        How the checkpoint's depth encoding is carried over to this run's.
+    data_options : dict, optional
+        ``rgb_pattern``, ``depth_pattern``, ``depth_format``, ``splits_path`` for
+        :func:`training.realdata.open_source`.
     out : path-like
         Run folder (created).  Without ``resume`` it must not already hold a run.
     resume : bool
@@ -196,20 +217,30 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
     from tqdm import tqdm
     from synthgen.format import write_png
 
+    from .finetune import finetune_config, load_pretrained
+    from .realdata import open_source
+
     out = Path(out)
     ckpt_path = latest_checkpoint(out)
-    source = SynthgenSource(data)  # validates the data folder before anything is written
+    if source is None:  # validates the data before anything is written
+        source = open_source(data, data_kind, split, **(data_options or {}))
     ckpt: dict[str, Any] | None = None
+    pre: dict[str, Any] | None = None
+    init_info: dict[str, Any] | None = None
+    if resume and init_from is not None:
+        raise UsageError("--init-from with --resume: a resumed run continues from its own checkpoint")
     if resume:
         if not ckpt_path.is_file():
             raise UsageError(f"--resume: {ckpt_path} does not exist (nothing to resume)")
         ckpt = read_checkpoint(ckpt_path)
         saved = TrainConfig.from_dict(ckpt["config"], f"{ckpt_path} config")
         diff = [f.name for f in fields(TrainConfig)
-                if f.name not in RESUMABLE_FIELDS and getattr(saved, f.name) != getattr(cfg, f.name)]
+                if f.name not in RESUMABLE_FIELDS | CHECKPOINT_FIELDS and getattr(saved, f.name) != getattr(cfg, f.name)]
         if diff:
             raise UsageError(f"--resume: config differs from the checkpoint in {', '.join(diff)} "
                              f"(only {', '.join(sorted(RESUMABLE_FIELDS))} may change)")
+        cfg = cfg.replace(**{k: getattr(saved, k) for k in CHECKPOINT_FIELDS})
+        init_info = ckpt.get("finetune")
         encoding = DepthEncoding.from_dict(ckpt["encoding"])
         if int(ckpt.get("n_samples", len(source))) != len(source):
             print(f"warning: the dataset now has {len(source)} frames, the checkpoint saw "
@@ -218,10 +249,20 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
         if ckpt_path.exists():
             raise UsageError(f"{out} already holds a run ({ckpt_path}); pass --resume to continue it "
                              f"or choose another --out")
-        encoding = DepthEncoding(cfg.depth_encoding, cfg.max_depth or source.roi_max_depth, cfg.min_depth)
+        default_max = float(getattr(source, "default_max_depth", 10.0))
+        try:
+            encoding = DepthEncoding(cfg.depth_encoding, cfg.max_depth or default_max, cfg.min_depth)
+        except ValueError as exc:
+            raise UsageError(f"depth encoding: {exc}") from None
+        if init_from is not None:
+            pre = read_checkpoint(init_from)
+            cfg, init_info = finetune_config(cfg, pre, encoding, remap_output, init_discriminator, str(init_from))
 
     seed_everything(cfg.seed)
-    model = Pix2PixModel(cfg, encoding, is_train=True)
+    model = Pix2PixModel(cfg, encoding, is_train=True)  # D (and G) initialised from the seed ...
+    if pre is not None:  # ... then G (and D) overwritten by the pre-trained weights
+        load_pretrained(model, pre, init_discriminator)
+        del pre
     epoch, batch_pos, step = 0, 0, 0
     if ckpt is not None:
         model.load_state_dict(ckpt)
@@ -230,10 +271,11 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
         del ckpt
 
     train_ds = DepthDataset(source, cfg.size, encoding, cfg.resize_mode, cfg.flip_horizontal, cfg.flip_vertical,
-                            augment=True, seed=cfg.seed)
-    view_ds = DepthDataset(source, cfg.size, encoding, cfg.resize_mode, augment=False)
+                            augment=True, seed=cfg.seed, temporal_frames=cfg.temporal_frames)
+    view_ds = DepthDataset(source, cfg.size, encoding, cfg.resize_mode, augment=False,
+                           temporal_frames=cfg.temporal_frames)
     grid_idx = list(range(min(cfg.n_grid_samples, len(source))))
-    n_batches = -(-len(source) // cfg.batch_size)
+    n_batches = -(-(cfg.samples_per_epoch or len(source)) // cfg.batch_size)
 
     out.mkdir(parents=True, exist_ok=True)
     (out / "checkpoints").mkdir(exist_ok=True)
@@ -241,12 +283,15 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
     csv_path = out / "losses.csv"
     _reset_csv(csv_path, step if resume else None)
     from .inference import save_json_atomic
+    data_kind_used = getattr(source, "kind", data_kind)
     save_json_atomic(out / "config.json", {"config": cfg.to_dict(), "encoding": encoding.to_dict(),
-                                           "data": str(Path(data).resolve()), "n_samples": len(source)})
+                                           "data": str(Path(data).resolve()), "data_kind": data_kind_used,
+                                           "split": split, "n_samples": len(source), "finetune": init_info})
 
     def checkpoint(path: Path) -> None:
+        extra = {"finetune": init_info} if init_info is not None else {}
         model.save(path, epoch=epoch, batch=batch_pos, step=step, rng=get_rng_state(),
-                   n_samples=len(source), data=str(Path(data).resolve()))
+                   n_samples=len(source), data=str(Path(data).resolve()), **extra)
 
     losses: dict[str, float] = {}
     bar = tqdm(total=cfg.total_epochs * n_batches, initial=min(step, cfg.total_epochs * n_batches),
@@ -254,7 +299,8 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
     model.train()
     try:
         while epoch < cfg.total_epochs:
-            batches = epoch_batches(len(source), cfg.batch_size, cfg.seed, epoch)
+            model.set_encoder_trainable(epoch >= cfg.freeze_encoder_epochs)
+            batches = epoch_batches(len(source), cfg.batch_size, cfg.seed, epoch, cfg.samples_per_epoch)
             # Own generator: DataLoader would otherwise draw its base seed from the
             # global torch RNG, and a mid-epoch resume would draw it once more.
             loader = DataLoader(train_ds, batch_sampler=batches[batch_pos:], collate_fn=collate,

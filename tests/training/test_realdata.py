@@ -1,0 +1,145 @@
+"""Real-data loaders: NYU .mat layout and splits, depth encodings of pair folders, nyu2_mini."""
+
+import cv2
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from training.data import DepthDataset  # noqa: E402
+from training.encoding import DepthEncoding  # noqa: E402
+from training.errors import UsageError  # noqa: E402
+from training.realdata import (NyuMatSource, PairSource, decode_depth, detect_kind, nyu_mini,  # noqa: E402
+                               open_source)
+
+H, W, N = 6, 8, 5
+
+
+def _nyu_arrays():
+    rng = np.random.default_rng(0)
+    rgb = rng.integers(0, 256, (N, H, W, 3), dtype=np.uint8)
+    depth = rng.uniform(0.5, 9.5, (N, H, W)).astype(np.float32)
+    depth[1, 0, 0] = 0.0  # a missing measurement
+    return rgb, depth
+
+
+def _write_nyu_mat(path, rgb, depth, train=(1, 3, 4), test=(2, 5)):
+    h5py = pytest.importorskip("h5py")
+    with h5py.File(path, "w") as f:  # the documented layout: images (N, 3, W, H), depths (N, W, H)
+        f["images"] = rgb.transpose(0, 3, 2, 1)
+        f["depths"] = depth.transpose(0, 2, 1).astype(np.float64)
+    with h5py.File(path.with_name("splits.mat"), "w") as f:  # MATLAB column vectors, 1-based
+        f["trainNdxs"] = np.asarray(train, dtype=np.float64)[None]
+        f["testNdxs"] = np.asarray(test, dtype=np.float64)[None]
+
+
+def test_nyu_mat_round_trip_and_splits(tmp_path):
+    rgb, depth = _nyu_arrays()
+    mat = tmp_path / "nyu_depth_v2_labeled.mat"
+    _write_nyu_mat(mat, rgb, depth)
+    assert detect_kind(mat) == "nyu-mat"
+    every = NyuMatSource(mat, "all")
+    assert len(every) == N
+    for i in range(N):
+        s = every.load(i)
+        assert s.rgb.shape == (H, W, 3) and s.rgb.dtype == np.uint8 and s.depth.shape == (H, W)
+        np.testing.assert_array_equal(s.rgb, rgb[i])
+        np.testing.assert_allclose(s.depth, depth[i], rtol=1e-6)
+        assert s.key == f"nyu/{i + 1:04d}"
+    assert not every.load(1).valid[0, 0] and every.load(1).valid.sum() == H * W - 1
+    train, test = open_source(mat, "auto", "train"), open_source(mat, "nyu-mat", "test")
+    assert [train.load(i).key for i in range(len(train))] == ["nyu/0001", "nyu/0003", "nyu/0004"]
+    assert [test.load(i).key for i in range(len(test))] == ["nyu/0002", "nyu/0005"]
+    np.testing.assert_array_equal(test.load(1).rgb, rgb[4])  # 1-based index 5 -> array row 4
+
+
+def test_nyu_mat_errors(tmp_path):
+    rgb, depth = _nyu_arrays()
+    mat = tmp_path / "a.mat"
+    _write_nyu_mat(mat, rgb, depth, train=(0, 1))
+    with pytest.raises(UsageError, match="1-based"):
+        NyuMatSource(mat, "train")
+    (tmp_path / "splits.mat").unlink()
+    with pytest.raises(UsageError, match="splits.mat"):
+        NyuMatSource(mat, "test")
+    bad = tmp_path / "b.mat"
+    bad.write_bytes(b"MATLAB 5.0 MAT-file")
+    with pytest.raises(UsageError, match="HDF5"):
+        NyuMatSource(bad)
+
+
+def test_depth_encodings_decode_to_metres(tmp_path):
+    raw = np.array([[0, 1000, 5000], [256, 65535, 2500]], dtype=np.uint16)
+    np.testing.assert_allclose(decode_depth(raw, "mm"), [[0, 1.0, 5.0], [0.256, 65.535, 2.5]], rtol=1e-6)
+    np.testing.assert_allclose(decode_depth(raw, "tum"), [[0, 0.2, 1.0], [0.0512, 13.107, 0.5]], rtol=1e-6)
+    np.testing.assert_allclose(decode_depth(raw, "kitti"), [[0, 1000 / 256, 5000 / 256], [1.0, 65535 / 256,
+                                                            2500 / 256]], rtol=1e-6)
+    f = decode_depth(np.array([[1.5, np.nan], [np.inf, -1.0]], np.float32), "float")
+    np.testing.assert_array_equal(f, [[1.5, 0.0], [0.0, 0.0]])  # non-finite / negative -> 0 = invalid
+    with pytest.raises(UsageError, match="integer"):
+        decode_depth(np.ones((2, 2), np.float32), "mm")
+
+    from synthgen.format import write_depth_exr
+
+    rgb = np.full((4, 6, 3), 100, np.uint8)
+    cases = {"mm": (np.uint16(2500), 2.5), "tum": (np.uint16(5000), 1.0), "kitti": (np.uint16(512), 2.0)}
+    for fmt, (value, metres) in cases.items():
+        d = tmp_path / fmt
+        d.mkdir()
+        cv2.imwrite(str(d / "image_0.png"), rgb)
+        img = np.full((4, 6), value, np.uint16)
+        img[0, 0] = 0
+        cv2.imwrite(str(d / "depth_0.png"), img)
+        s = PairSource(d, depth_format=fmt).load(0)
+        assert s.depth[1, 1] == pytest.approx(metres) and s.depth.dtype == np.float32
+        assert not s.valid[0, 0] and s.valid.sum() == 23
+    d = tmp_path / "float"  # rgb/X.png + depth/X.{npy,exr} layout
+    (d / "rgb").mkdir(parents=True)
+    (d / "depth").mkdir()
+    for name in ("a", "b"):
+        cv2.imwrite(str(d / "rgb" / f"{name}.png"), rgb)
+    np.save(d / "depth" / "a.npy", np.full((4, 6), 3.25, np.float32))
+    write_depth_exr(d / "depth" / "b.exr", np.full((4, 6), 7.5, np.float32))
+    npy = PairSource(d, "rgb/{id}.png", "depth/{id}.npy", "float")
+    exr = PairSource(d, "rgb/{id}.png", "depth/{id}.exr", "float")
+    assert len(npy) == len(exr) == 1 and npy.load(0).key == "a" and exr.load(0).key == "b"
+    assert npy.load(0).depth[2, 2] == pytest.approx(3.25) and exr.load(0).depth[2, 2] == pytest.approx(7.5)
+    with pytest.raises(UsageError, match="floats"):
+        PairSource(d, "rgb/{id}.png", "depth/{id}.npy", "mm").load(0)
+    with pytest.raises(UsageError, match="no RGB/depth pairs"):
+        PairSource(tmp_path / "float" / "rgb")
+
+
+def test_resize_keeps_metres_and_invalid_out(tmp_path):
+    rgb = np.zeros((30, 40, 3), np.uint8)
+    depth = np.tile(np.linspace(1000, 9000, 40, dtype=np.uint16), (30, 1))
+    depth[:, :5] = 0  # invalid band
+    cv2.imwrite(str(tmp_path / "image_0.png"), rgb)
+    cv2.imwrite(str(tmp_path / "depth_0.png"), depth)
+    src = PairSource(tmp_path)
+    item = DepthDataset(src, 32, DepthEncoding("linear", 10.0), resize_mode="squash")[0]
+    dm, mask = item["depth_m"][0].numpy(), item["mask"][0].numpy() > 0
+    orig = set(np.round(src.load(0).depth.ravel(), 4))
+    assert set(np.round(dm.ravel(), 4)) <= orig  # nearest: only original metres, nothing averaged
+    assert (dm[~mask] == 0).all() and (dm[mask] > 0).all() and (~mask).any()
+
+
+def test_nyu2_mini(nyu_mini):
+    assert detect_kind(nyu_mini) == "nyu-mini"
+    every = open_source(nyu_mini, "nyu-mini", "all")
+    assert len(every) == 10
+    train, test = nyu_mini_fixed(nyu_mini)
+    assert [train.load(i).key for i in range(len(train))] == ["0", "1", "2", "3", "4", "5"]
+    assert [test.load(i).key for i in range(len(test))] == ["6", "7", "8", "9"]
+    lo, hi = [], []
+    for i in range(len(every)):
+        s = every.load(i)
+        assert s.rgb.shape == (480, 640, 3) and s.rgb.dtype == np.uint8 and s.depth.shape == (480, 640)
+        assert s.valid.all() and 0.7 <= s.depth.min() and s.depth.max() <= 10.0
+        lo.append(s.depth.min())
+        hi.append(s.depth.max())
+    assert min(lo) < 1.0 and max(hi) > 9.0  # metres (not mm, not 8-bit truncated)
+
+
+def nyu_mini_fixed(root):
+    return nyu_mini(root, "train"), nyu_mini(root, "test")
