@@ -102,12 +102,12 @@ def people_annotations(scene, frame: int, instance: np.ndarray, depth: np.ndarra
             "visible_pixels": pixels,
         }
         if geometry:
-            inside, outside = silhouettes.get(person.id, (0, 0))
+            inside, truncated = silhouettes.get(person.id, (0, False))
             entry["unoccluded_pixels"] = inside
-            # pixel-centre sampling is identical in both counts, so visible <= unoccluded up to
-            # numerical ties on triangle edges; clip the ratio for safety
+            # both counts sample pixel centres, so visible <= unoccluded up to ties on triangle
+            # edges (and 1/16 px rounding of large triangles); clip the ratio
             entry["visible_fraction"] = round(min(1.0, pixels / inside), 4) if inside else 0.0
-            entry["truncated"] = bool(outside > 0 and inside > 0)
+            entry["truncated"] = truncated
             j3, j2 = joint_annotations(geometry[k].joints, person.id, K, T, instance, depth)
             entry["joints_3d"] = j3
             entry["joints_2d"] = j2

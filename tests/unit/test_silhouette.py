@@ -1,0 +1,30 @@
+import numpy as np
+
+from synthgen.camera import Camera
+from synthgen.scene import PersonGeometry
+from synthgen.silhouette import silhouette_counts
+
+
+def _quad(pid, corners):
+    v = np.asarray(corners, dtype=float)
+    return PersonGeometry(pid, v, np.array([[0, 1, 2], [0, 2, 3]]), np.full((4, 4), 255, np.uint8),
+                          np.zeros(2, dtype=np.int64), ["matte"], {})
+
+
+def test_counts_pixel_centres_of_a_facing_rectangle_small_and_large():
+    cam = Camera(64, 48, 60.0, np.array([0.0, 0.0, 0.0]), yaw_deg=0.0, pitch_deg=0.0)
+    K, T = cam.K, cam.world_to_camera
+    f = K[0, 0]
+
+    def rect(pid, dist, u0, u1, v0, v1):
+        # world point for pixel (u, v) at distance dist along +x (camera looks along +x, y left, z up)
+        def w(u, v):
+            return [dist, -(u - K[0, 2]) * dist / f, -(v - K[1, 2]) * dist / f]
+        return _quad(pid, [w(u0, v0), w(u1, v0), w(u1, v1), w(u0, v1)])
+
+    small = rect(1, 10.0, 10.2, 14.8, 5.3, 8.7)      # covers columns 11..14, rows 6..8 -> 12 px
+    large = rect(2, 2.0, -20.5, 30.5, 3.5, 40.5)     # columns 0..30, rows 4..40, past the left border
+    counts = silhouette_counts([small, large], K, T, 64, 48)
+    assert counts[1] == (12, False)
+    pixels, truncated = counts[2]
+    assert abs(pixels - 31 * 37) <= 37 and truncated      # large triangles: exact up to 1/16 px rounding
