@@ -108,6 +108,7 @@ class CyclesBackend:
         self.settings = settings
         self.tmp = tempfile.mkdtemp(prefix="synthgen-cycles-")
         self._person_meshes: dict[int, object] = {}
+        self._indoor = False
         self._index_instance = np.zeros(1, dtype=np.uint16)
         self._index_semantic = np.zeros(1, dtype=np.uint8)
 
