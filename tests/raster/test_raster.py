@@ -11,41 +11,17 @@ import trimesh
 from synthgen.backends import RenderSettings, get_backend
 from synthgen.camera import Camera, pixel_index, project
 from synthgen.classes import CLASS_IDS
-from synthgen.geometry import MeshPart, color_mesh
-from synthgen.scene import Environment, PersonGeometry, Scene
-from synthgen.timeofday import Site
+from synthgen.geometry import color_mesh
+from synthgen.scene import Environment, PersonGeometry
+from synthgen.testing import bare_scene, box_person, ground, quad
 
 W, H = 96, 72
-
-
-def _scene(camera: Camera, elevation: float = 40.0) -> Scene:
-    return Scene(preset={"name": "test"}, seed=0, camera=camera, hour=12.0, sun_elevation=elevation,
-                 sun_azimuth=180.0, site=Site(), people=[], frames=[[]])
-
-
-def _box_person(pid: int, centre, size) -> PersonGeometry:
-    box = trimesh.creation.box(extents=size)
-    box.apply_translation(centre)
-    color_mesh(box, (0.8, 0.2, 0.2))
-    return PersonGeometry(pid, np.asarray(box.vertices), np.asarray(box.faces),
-                          np.asarray(box.visual.vertex_colors), np.zeros(len(box.faces), dtype=np.int64),
-                          ["matte"], {})
-
-
-def _quad(corners, semantic="building") -> MeshPart:
-    mesh = trimesh.Trimesh(np.asarray(corners, dtype=float), [[0, 1, 2], [0, 2, 3]], process=False)
-    return MeshPart(color_mesh(mesh, (0.5, 0.5, 0.5)), semantic, "matte")
-
-
-def _ground(size=400.0) -> MeshPart:
-    s = size / 2
-    return _quad([[-s, -s, 0], [s, -s, 0], [s, s, 0], [-s, s, 0]], "ground")
 
 
 def render(camera, parts, people, **kwargs):
     backend = get_backend("raster")(RenderSettings(camera.width, camera.height), **kwargs)
     try:
-        backend.build(_scene(camera), Environment(parts, [], []), people)
+        backend.build(bare_scene(camera), Environment(parts, [], []), people)
         return backend.render(people)
     finally:
         backend.close()
@@ -60,7 +36,7 @@ def test_import_synthgen_does_not_import_pyrender():
 def test_plane_depth_is_exact():
     # camera looking along +x at a wall 10 m away: planar depth is 10 everywhere
     camera = Camera(W, H, 60.0, np.array([0.0, 0.0, 1.5]), yaw_deg=0.0, pitch_deg=0.0)
-    r = render(camera, [_quad([[10, -50, -50], [10, 50, -50], [10, 50, 50], [10, -50, 50]])], [])
+    r = render(camera, [quad([[10, -50, -50], [10, 50, -50], [10, 50, 50], [10, -50, 50]])], [])
     assert r.depth.dtype == np.float32 and r.depth.shape == (H, W)
     np.testing.assert_allclose(r.depth, 10.0, rtol=2e-6)
     assert (r.semantic == CLASS_IDS["building"]).all() and (r.instance == 0).all()
@@ -69,7 +45,7 @@ def test_plane_depth_is_exact():
 def test_ground_depth_matches_rays_and_sky_is_inf():
     # a tilted, rolled CCTV camera over the ground: per-pixel analytic depth, sky above the horizon
     camera = Camera(W, H, 70.0, np.array([1.0, -2.0, 6.0]), yaw_deg=30.0, pitch_deg=12.0, roll_deg=2.0)
-    r = render(camera, [_ground(4000.0)], [])
+    r = render(camera, [ground(4000.0)], [])
     u, v = np.meshgrid(np.arange(W), np.arange(H))
     rays = np.linalg.solve(camera.K, np.stack([u.ravel(), v.ravel(), np.ones(u.size)]))   # z = 1
     dz = (camera.rotation.T @ rays)[2]
@@ -109,10 +85,10 @@ def test_point_projects_to_the_expected_pixel():
 def test_ids_are_never_blended_and_boxes_face_outwards():
     camera = Camera(W, H, 50.0, np.array([0.0, 0.0, 1.0]), yaw_deg=0.0, pitch_deg=3.0)
     ids = [7, 300, 65535]
-    people = [_box_person(7, (6.0, 0.0, 1.0), (0.5, 1.0, 2.0)),        # front face at x = 5.75
-              _box_person(300, (8.0, 0.6, 0.8), (0.5, 1.0, 1.6)),
-              _box_person(65535, (10.0, -0.7, 1.0), (0.5, 1.5, 2.0))]
-    r = render(camera, [_ground()], people)
+    people = [box_person(7, (6.0, 0.0, 1.0), (0.5, 1.0, 2.0)),        # front face at x = 5.75
+              box_person(300, (8.0, 0.6, 0.8), (0.5, 1.0, 1.6)),
+              box_person(65535, (10.0, -0.7, 1.0), (0.5, 1.5, 2.0))]
+    r = render(camera, [ground()], people)
     assert set(np.unique(r.instance)) == {0, *ids}
     assert set(np.unique(r.semantic)) == {CLASS_IDS["sky"], CLASS_IDS["ground"], CLASS_IDS["person"]}
     np.testing.assert_array_equal(r.instance > 0, r.semantic == CLASS_IDS["person"])
@@ -128,13 +104,13 @@ def test_ids_are_never_blended_and_boxes_face_outwards():
 
 def test_people_move_between_frames_and_culling_changes_nothing():
     camera = Camera(W, H, 60.0, np.array([0.0, 0.0, 3.0]), yaw_deg=0.0, pitch_deg=15.0)
-    people = [_box_person(k + 1, (6.0 + k, -3.0 + 1.5 * k, 0.9), (0.4, 0.4, 1.8)) for k in range(5)]
-    people.append(_box_person(99, (-20.0, 0.0, 0.9), (0.4, 0.4, 1.8)))   # behind the camera
+    people = [box_person(k + 1, (6.0 + k, -3.0 + 1.5 * k, 0.9), (0.4, 0.4, 1.8)) for k in range(5)]
+    people.append(box_person(99, (-20.0, 0.0, 0.9), (0.4, 0.4, 1.8)))   # behind the camera
     backend = get_backend("raster")(RenderSettings(W, H))
     flat = get_backend("raster")(RenderSettings(W, H), cull=False)
     try:
         for b in (backend, flat):
-            b.build(_scene(camera), Environment([_ground()], [], []), people)
+            b.build(bare_scene(camera), Environment([ground()], [], []), people)
         first = backend.render(people)
         moved = [PersonGeometry(p.id, p.vertices + [0.0, 1.0, 0.0], p.faces, p.colors, p.face_materials,
                                 p.materials, {}) for p in people]
@@ -157,7 +133,7 @@ def test_night_preview_is_darker_but_ground_truth_is_unchanged():
     for elevation in (40.0, -20.0):
         backend = get_backend("raster")(RenderSettings(W, H))
         try:
-            backend.build(_scene(camera, elevation), Environment([_ground()], [], []), [])
+            backend.build(bare_scene(camera, elevation), Environment([ground()], [], []), [])
             outs[elevation] = backend.render([])
         finally:
             backend.close()
