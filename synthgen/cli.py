@@ -22,7 +22,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _add_render(sub) -> None:
-    p = sub.add_parser("render", help="render a dataset with Cycles",
+    p = sub.add_parser("render", help="render a dataset (Cycles, or the rasterizer)",
                        description="Render procedural crowd scenes into a synthgen dataset folder.")
     d = RenderConfig()
     p.add_argument("--crowd", type=int, default=None, help="people per sequence (default: the preset's, 200)")
