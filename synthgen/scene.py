@@ -250,8 +250,10 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
         if slot.group == "queue" and pose.kind == "arms_raised":
             pose = humans.Pose("stand")
         states.append(PersonState(slot.position, slot.heading, pose))
+    props_points = [np.asarray(part.mesh.vertices) for part in environment.parts if part.semantic != "ground"]
     camera = choose_camera(preset["camera"], width, height, np.array([s.position for s in states]).reshape(-1, 2),
-                           environment.footprints, rng)
+                           environment.footprints, rng,
+                           np.concatenate(props_points) if props_points else np.empty((0, 3)))
     if frames == 1:
         tracks = [states]
     else:
@@ -261,7 +263,8 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
 
 
 def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, footprints: list[np.ndarray],
-                  rng: np.random.Generator, candidates: int = 12) -> Camera:
+                  rng: np.random.Generator, prop_points: np.ndarray | None = None,
+                  candidates: int = 12) -> Camera:
     """Sample a CCTV camera that watches the crowd.
 
     Candidates aim at a point of the preset's target polygon, or half the
@@ -269,12 +272,19 @@ def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, 
     and azimuth.  The first candidate that sees a reasonable crowd
     (a fifth of the people, or 25, at a usable size) is taken, so heights, pitches and fields
     of view keep their full ranges; otherwise the one that sees most.
-    Candidates standing inside a prop's footprint are skipped.
+    Candidates standing inside a prop's footprint, or with a prop right in
+    front of the lens (a tree crown, a tent roof: ``prop_points`` within 4 m
+    over more than 15% of the view; indoors within 0.8 m), are skipped.
     """
     if ranges.get("mode", "cctv") == "handheld":
         from .camera import sample_handheld_camera
 
-        return sample_handheld_camera(width, height, ranges, rng)
+        # indoors a candidate is skipped when furniture fills the view within arm's length
+        for _ in range(candidates):
+            camera = sample_handheld_camera(width, height, ranges, rng)
+            if prop_points is None or _blocked_fraction(camera, prop_points, near=0.8) <= 0.15:
+                break
+        return camera
     target_poly = np.asarray(ranges["target"], dtype=float)
     best, best_score = None, -1.0
     for _ in range(candidates):
@@ -285,6 +295,8 @@ def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, 
         camera = sample_cctv_camera(width, height, ranges, target, rng)
         if any(points_in_polygon(camera.position[None, :2], fp)[0] for fp in footprints):
             continue
+        if prop_points is not None and _blocked_fraction(camera, prop_points) > 0.15:
+            continue
         score = _people_in_view(camera, people_xy)
         if score > best_score:
             best, best_score = camera, score
@@ -293,6 +305,25 @@ def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, 
     if best is None:   # every candidate stood in a prop: take a fresh one anyway
         best = sample_cctv_camera(width, height, ranges, sample_in_polygon(target_poly, 1, rng)[0], rng)
     return best
+
+
+def _blocked_fraction(camera: Camera, points: np.ndarray, near: float = 4.0, grid: tuple[int, int] = (8, 6)) -> float:
+    """Share of a coarse grid over the image in which some prop vertex lies within ``near`` metres."""
+    from .camera import to_camera
+
+    if len(points) == 0:
+        return 0.0
+    cam = to_camera(points, camera.world_to_camera)
+    close = (cam[:, 2] > 0.05) & (cam[:, 2] < near)
+    if not close.any():
+        return 0.0
+    cam = cam[close]
+    uv = cam[:, :2] / cam[:, 2:3] * camera.focal_px + np.array([camera.K[0, 2], camera.K[1, 2]])
+    gx = np.floor(uv[:, 0] / camera.width * grid[0]).astype(int)
+    gy = np.floor(uv[:, 1] / camera.height * grid[1]).astype(int)
+    inside = (gx >= 0) & (gx < grid[0]) & (gy >= 0) & (gy < grid[1])
+    cells = np.unique(gy[inside] * grid[0] + gx[inside])
+    return len(cells) / float(grid[0] * grid[1])
 
 
 def _people_in_view(camera: Camera, people_xy: np.ndarray) -> float:
