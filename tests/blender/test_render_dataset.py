@@ -106,3 +106,22 @@ def test_scene_json_round_trips(dataset):
 
     data = json.loads((dataset.root / "sequences/0000/scene.json").read_text())
     assert Scene.from_dict(data).to_dict() == data
+
+
+def test_scene_json_re_renders_identically(dataset):
+    """The saved scene model alone rebuilds the same triangles: same depth and ids, bit for bit."""
+    from synthgen.backends import RenderSettings, get_backend
+    from synthgen.scene import Scene, person_geometry
+
+    scene = Scene.from_dict(json.loads((dataset.root / "sequences/0000/scene.json").read_text()))
+    people = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[1])]
+    backend = get_backend("cycles")(RenderSettings(160, 120, samples=1))
+    try:
+        backend.build(scene, scene.geometry(), people)
+        result = backend.render(people)
+    finally:
+        backend.close()
+    frame = dataset.frames()[1]
+    np.testing.assert_array_equal(result.depth, frame.depth)
+    np.testing.assert_array_equal(result.instance, frame.instance)
+    np.testing.assert_array_equal(result.semantic, frame.semantic)
