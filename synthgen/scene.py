@@ -208,8 +208,12 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
     width, height : int
         Image size in pixels.
     frames : int
-        Number of frames; people stand still over them (motion is added by
-        :mod:`synthgen.motion` when available).
+        Number of frames; with more than one the crowd walks
+        (:func:`animate`, :mod:`synthgen.motion`).
+    fps : float
+        Frame rate of the sequence.
+    site : Site
+        Where and when, for the sun.
     """
     rng = np.random.default_rng(seed)
     preset = expand_preset(preset, np.random.default_rng([seed, 1]))
