@@ -1,7 +1,7 @@
 """Benchmark: read rgb + depth + roi of a frame through ``synthgen.open_dataset``.
 
 Renders nothing.  With ``--data DIR`` it times that dataset; otherwise it writes a
-640x480 fake dataset with the format writers (``synthgen.verify.write_frame``) into a
+640x480 fake dataset with the format writers (``synthgen.testing.write_frame``) into a
 temporary folder.  Every read uses a new ``Frame`` object (nothing cached by synthgen;
 the files are in the OS page cache after the first pass, so "cold-ish").
 
@@ -25,7 +25,7 @@ import numpy as np
 
 from synthgen import open_dataset
 from synthgen.dataset import Frame
-from synthgen.verify import fake_frame_arrays, write_frame, write_header
+from synthgen.testing import fake_frame_arrays, write_frame, write_header
 
 TARGET_MS = 15.0
 

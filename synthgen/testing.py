@@ -1,14 +1,23 @@
-"""Tiny hand-made scenes for tests and for checking a backend by hand (numpy/trimesh only).
+"""Hand-made scenes and datasets for tests, benchmarks and checking things by hand.
 
-Geometry whose ground truth is known analytically: axis-aligned quads (walls, ground) and box
-"people", plus a bare :class:`synthgen.scene.Scene` around a given camera.
+* Geometry whose ground truth is known analytically: axis-aligned quads (walls, ground) and
+  box "people", plus a bare :class:`synthgen.scene.Scene` around a given camera.
+* Small contract-conforming datasets written without Blender through the format writers
+  (:func:`write_header`, :func:`write_frame`, :func:`write_fake_dataset`).
+
+numpy/trimesh only (OpenCV/OpenEXR through :mod:`synthgen.format` when writing).
 """
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+from typing import Any, Sequence
+
 import numpy as np
 import trimesh
 
+from . import format as fmt
 from .camera import Camera
 from .geometry import MeshPart, color_mesh
 from .scene import PersonGeometry, Scene
@@ -46,3 +55,146 @@ def box_person(pid: int, centre, size) -> PersonGeometry:
     return PersonGeometry(pid, np.asarray(box.vertices), np.asarray(box.faces),
                           np.asarray(box.visual.vertex_colors), np.zeros(len(box.faces), dtype=np.int64),
                           ["matte"], {})
+
+
+# --------------------------------------------------------------------------- fake datasets (no Blender)
+
+def write_header(root: str | os.PathLike, width: int, height: int, fps: float = 10.0,
+                 roi_max_depth: float = 200.0, **config: Any) -> dict[str, Any]:
+    """Write ``dataset.json`` of a fake dataset (resolution, fps, roi_max_depth) and return it."""
+    cfg = {"scene": "fake", "fps": float(fps), "resolution": [int(width), int(height)],
+           "roi_max_depth": float(roi_max_depth), "backend": "fake", **config}
+    header = fmt.dataset_header(cfg, roi_max_depth)
+    Path(root).mkdir(parents=True, exist_ok=True)
+    fmt.write_json(Path(root) / fmt.DATASET_FILE, header)
+    return header
+
+
+def write_frame(root: str | os.PathLike, sequence: int, frame: int, depth: np.ndarray, instance: np.ndarray,
+                semantic: np.ndarray | None = None, rgb: np.ndarray | None = None, *,
+                people: Sequence[dict[str, Any]] = (), time_of_day: float = 12.0, period: str = "day",
+                roi_max_depth: float = 200.0, fps: float = 10.0, manifest: bool = True) -> dict[str, Any]:
+    """Write one contract-conforming frame with the format writers; returns its metadata.
+
+    ``people`` are extra per-person fields keyed by ``id`` (e.g. ``visible_fraction``,
+    ``joints_2d``); every id found in ``instance`` gets an entry, and people listed in
+    ``people`` but absent from ``instance`` become invisible entries (``bbox`` None).
+    ``bbox`` and ``visible_pixels`` are computed from ``instance``; ``sky`` and ``roi`` from
+    ``depth``; ``semantic`` defaults to sky / ground / person.
+    """
+    depth = np.asarray(depth, np.float32)
+    instance = np.asarray(instance, np.uint16)
+    h, w = depth.shape
+    finite = np.isfinite(depth)
+    if semantic is None:
+        semantic = np.where(finite, 1, 0).astype(np.uint8)
+        semantic[instance > 0] = 2
+    if rgb is None:
+        rng = np.random.default_rng(sequence * 100003 + frame)
+        rgb = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
+    extra = {int(p["id"]): dict(p) for p in people}
+    ids = sorted(set(np.unique(instance[instance > 0]).tolist()) | set(extra))
+    entries = []
+    for pid in ids:
+        ys, xs = np.nonzero(instance == pid)
+        bbox = [int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1] if xs.size else None
+        entry = {"id": pid, "position": [float(pid), 5.0, 0.0], "height": 1.75, "heading": 0.0,
+                 "velocity": [0.0, 0.0, 0.0], "group": "sparse", "pose": "stand",
+                 "bbox": bbox, "visible_pixels": int(xs.size)}
+        entry.update({k: v for k, v in extra.get(pid, {}).items() if k != "id"})
+        entries.append(entry)
+    f = 0.8 * w
+    meta = {
+        "sequence": sequence, "frame": frame, "timestamp_s": frame / fps, "width": w, "height": h,
+        "K": [[f, 0.0, (w - 1) / 2], [0.0, f, (h - 1) / 2], [0.0, 0.0, 1.0]],
+        "world_to_camera": np.eye(4).tolist(),
+        "camera": {"width": w, "height": h, "hfov_deg": 64.0, "position": [0.0, 0.0, 5.0],
+                   "yaw_deg": 0.0, "pitch_deg": 20.0, "roll_deg": 0.0},
+        "time_of_day": float(time_of_day), "period": period,
+        "sun": {"elevation": 30.0, "azimuth": 180.0}, "seed": sequence, "scene": "fake",
+        "people": entries,
+    }
+    fmt.write_png(fmt.pass_path(root, sequence, frame, "rgb"), np.asarray(rgb, np.uint8))
+    fmt.write_depth_exr(fmt.pass_path(root, sequence, frame, "depth"), depth)
+    fmt.write_png(fmt.pass_path(root, sequence, frame, "instance"), instance)
+    fmt.write_png(fmt.pass_path(root, sequence, frame, "semantic"), np.asarray(semantic, np.uint8))
+    fmt.write_png(fmt.pass_path(root, sequence, frame, "sky"), fmt.sky_mask(depth))
+    fmt.write_png(fmt.pass_path(root, sequence, frame, "roi"), fmt.roi_mask(depth, roi_max_depth))
+    fmt.write_json(fmt.pass_path(root, sequence, frame, "meta"), meta)
+    if manifest:
+        fmt.append_manifest(root, {"sequence": sequence, "frame": frame, "time_of_day": round(time_of_day, 4),
+                                   "period": period, "people": len(entries),
+                                   "visible_people": sum(1 for e in entries if e["bbox"] is not None)})
+    return meta
+
+
+def fake_frame_arrays(width: int, height: int, sequence: int, frame: int,
+                      people: int = 2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(depth, instance, semantic) of a simple street view: sky on top, a far band beyond
+    200 m, ground getting nearer towards the bottom, a building block and ``people``
+    rectangles (ids 1..people) that walk one pixel right per frame."""
+    rows = np.arange(height, dtype=np.float32)[:, None]
+    horizon = max(2, height // 5)
+    ground = 4.0 + 400.0 * (1.0 - (rows - horizon) / max(1, height - horizon)) ** 3
+    depth = np.broadcast_to(ground, (height, width)).astype(np.float32).copy()
+    depth[:horizon] = np.inf
+    depth[horizon: horizon + max(1, height // 12)] = 350.0  # far hills, beyond the ROI
+    semantic = np.where(np.isfinite(depth), 1, 0).astype(np.uint8)
+    bx0, bx1, by0 = int(width * 0.7), int(width * 0.9), horizon
+    by1 = int(height * 0.55)
+    depth[by0:by1, bx0:bx1] = 60.0 + sequence
+    semantic[by0:by1, bx0:bx1] = 3
+    instance = np.zeros((height, width), np.uint16)
+    pw, ph = max(2, width // 10), max(3, height // 3)
+    for k in range(people):
+        x0 = (2 + k * (pw + 3) + frame + sequence) % max(1, width - pw)
+        y0 = min(height - ph, int(height * 0.45) + k)
+        instance[y0:y0 + ph, x0:x0 + pw] = k + 1
+        depth[y0:y0 + ph, x0:x0 + pw] = 8.0 + 2.0 * k + 0.1 * frame
+    semantic[instance > 0] = 2
+    return depth, instance, semantic
+
+
+def write_fake_dataset(root: str | os.PathLike, sequences: int = 2, frames: int = 3, width: int = 32,
+                       height: int = 24, people: int = 2, fps: float = 10.0, roi_max_depth: float = 200.0,
+                       hours: Sequence[float] = (12.0, 20.5, 23.0), visible_fraction: bool = False,
+                       joints: bool = False) -> Path:
+    """A small contract-conforming dataset written without Blender.
+
+    Sequence ``s`` is at hour ``hours[s % len(hours)]`` (periods day/twilight/night for the
+    default hours).  Each frame has ``people`` visible people plus one invisible person
+    (id ``people + 1``).  ``visible_fraction`` adds that field; ``joints`` adds
+    ``joints_2d`` for :data:`synthgen.humans.JOINT_NAMES` (visible / occluded / outside in
+    turn; all outside for the invisible person).
+    """
+    root = Path(root)
+    write_header(root, width, height, fps=fps, roi_max_depth=roi_max_depth, crowd=people + 1,
+                 sequences=sequences, frames=frames)
+    periods = {12.0: "day", 20.5: "twilight", 23.0: "night"}
+    from .verify import JOINT_VISIBILITY
+
+    n_joints = 0
+    if joints:
+        from .humans import JOINT_NAMES
+
+        n_joints = len(JOINT_NAMES)
+    for s in range(sequences):
+        hour = float(hours[s % len(hours)])
+        for f in range(frames):
+            depth, instance, semantic = fake_frame_arrays(width, height, s, f, people)
+            extra = []
+            for pid in range(1, people + 2):
+                p: dict[str, Any] = {"id": pid}
+                if visible_fraction:
+                    p["visible_fraction"] = 0.0 if pid > people else round(max(0.1, 1.0 - 0.25 * (pid - 1)), 3)
+                if joints:
+                    ys, xs = np.nonzero(instance == pid)
+                    cx = float(xs.mean()) if xs.size else -5.0
+                    cy = float(ys.mean()) if ys.size else -5.0
+                    p["joints_2d"] = [[cx + j * 0.5, cy + j, JOINT_VISIBILITY[j % 3] if xs.size else "outside"]
+                                      for j in range(n_joints)]
+                extra.append(p)
+            period = periods.get(hour, "day")
+            write_frame(root, s, f, depth, instance, semantic, people=extra, time_of_day=hour,
+                        period=period, roi_max_depth=roi_max_depth, fps=fps)
+    return root

@@ -1,4 +1,4 @@
-"""Tiny fake synthgen datasets for tests, demos and benchmarks (written with the format writers).
+"""Tiny fake synthgen datasets for tests, demos and benchmarks (written by ``synthgen.testing``).
 
 Each frame shows a ground plane under a sky band with a few box "people"; its
 depth is a smooth, learnable function of the image (colour encodes distance),
@@ -67,28 +67,16 @@ def write_fake_dataset(root: str | os.PathLike, n_frames: int = 4, height: int =
     -------
     Path of the dataset.
     """
-    from synthgen import format as fmt
     from synthgen.classes import CLASS_IDS
+    from synthgen.testing import write_frame, write_header
 
     root = Path(root)
-    root.mkdir(parents=True, exist_ok=True)
-    fmt.write_json(root / fmt.DATASET_FILE, fmt.dataset_header({"fake": True, "seed": seed}, roi_max_depth))
+    write_header(root, width, height, roi_max_depth=roi_max_depth, fake=True, seed=seed)
     rng = np.random.default_rng(seed)
     for k in range(n_frames):
         seq, frame = k % n_sequences, k // n_sequences
         rgb, depth, instance = fake_frame(height, width, rng)
         semantic = np.where(np.isfinite(depth), CLASS_IDS["ground"], CLASS_IDS["sky"]).astype(np.uint8)
         semantic[instance > 0] = CLASS_IDS["person"]
-        fmt.write_png(fmt.pass_path(root, seq, frame, "rgb"), rgb)
-        fmt.write_depth_exr(fmt.pass_path(root, seq, frame, "depth"), depth)
-        fmt.write_png(fmt.pass_path(root, seq, frame, "instance"), instance)
-        fmt.write_png(fmt.pass_path(root, seq, frame, "semantic"), semantic)
-        fmt.write_png(fmt.pass_path(root, seq, frame, "sky"), fmt.sky_mask(depth))
-        fmt.write_png(fmt.pass_path(root, seq, frame, "roi"), fmt.roi_mask(depth, roi_max_depth))
-        fmt.write_json(fmt.pass_path(root, seq, frame, "meta"),
-                       {"K": [[width, 0, width / 2], [0, width, height / 2], [0, 0, 1]],
-                        "world_to_camera": np.eye(4).tolist(), "time_of_day": 12.0, "seed": seed + k})
-        n = int(len(np.unique(instance)) - 1)
-        fmt.append_manifest(root, {"sequence": seq, "frame": frame, "time_of_day": 12.0, "people": 3,
-                                   "visible_people": n})
+        write_frame(root, seq, frame, depth, instance, semantic, rgb, roi_max_depth=roi_max_depth)
     return root

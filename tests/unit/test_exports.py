@@ -12,7 +12,7 @@ from synthgen import format as fmt
 from synthgen.cli import main
 from synthgen.dataset import open_dataset
 from synthgen.exports import ExportError, export
-from synthgen.verify import write_fake_dataset, write_frame, write_header
+from synthgen.testing import write_fake_dataset, write_frame, write_header
 
 
 @pytest.fixture

@@ -8,7 +8,7 @@ from synthgen import colorize
 from synthgen.cli import main
 from synthgen.dataset import open_dataset
 from synthgen.inspection import DepthStats, inspect_dataset
-from synthgen.verify import write_fake_dataset
+from synthgen.testing import write_fake_dataset
 
 
 @pytest.fixture

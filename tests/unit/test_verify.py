@@ -7,7 +7,8 @@ import pytest
 
 from synthgen import format as fmt
 from synthgen.cli import main
-from synthgen.verify import fake_frame_arrays, mask_extents, repair, verify_dataset, write_fake_dataset, write_frame
+from synthgen.testing import fake_frame_arrays, write_fake_dataset, write_frame
+from synthgen.verify import mask_extents, repair, verify_dataset
 
 
 @pytest.fixture
