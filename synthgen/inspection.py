@@ -414,6 +414,17 @@ def depth_histogram_figure(result: InspectResult):
     return fig
 
 
+def _log_count_hist(ax, values: np.ndarray, color: str) -> None:
+    """Histogram of pixel counts on a log axis, with the median marked (nothing if empty)."""
+    if not values.size:
+        return
+    v = np.maximum(values, 1)
+    ax.hist(v, bins=_int_log_bins(v.max()), color=color)
+    ax.set_xscale("log")
+    ax.axvline(np.median(v), color="k", ls="--", lw=1, label=f"median {np.median(v):.0f} px")
+    ax.legend(fontsize=8)
+
+
 def _int_log_bins(top: float, n: int = 30) -> np.ndarray:
     """Log-spaced bin edges at half-integers (no empty bins between small integer values)."""
     edges = np.unique(np.round(np.geomspace(1, max(float(top), 2.0) * 1.15, n)))
@@ -441,22 +452,11 @@ def people_figure(result: InspectResult):
             b.legend(fontsize=8)
         b.set_xlabel("visible fraction of a visible person")
     else:
-        if values.size:
-            v = np.maximum(values, 1)
-            b.hist(v, bins=_int_log_bins(v.max()), color="#70ad47")
-            b.set_xscale("log")
-            b.axvline(np.median(v), color="k", ls="--", lw=1, label=f"median {np.median(v):.0f} px")
-            b.legend(fontsize=8)
+        _log_count_hist(b, values, "#70ad47")
         b.set_xlabel("visible pixels of a visible person (log)")
     b.set_ylabel("people")
     b.set_title(f"{result.visible_measure} ({values.size} visible people)", fontsize=10)
-    h = result.box_heights
-    if h.size:
-        hh = np.maximum(h, 1)
-        c.hist(hh, bins=_int_log_bins(hh.max()), color="#ed7d31")
-        c.set_xscale("log")
-        c.axvline(np.median(hh), color="k", ls="--", lw=1, label=f"median {np.median(hh):.0f} px")
-        c.legend(fontsize=8)
+    _log_count_hist(c, result.box_heights, "#ed7d31")
     c.set_xlabel("box height (px, log)")
     c.set_ylabel("people")
     c.set_title("visible box heights", fontsize=10)

@@ -133,8 +133,8 @@ def _convex_ccw(poly: np.ndarray) -> bool:
     return bool(np.all(cross > -1e-9)) and polygon_area(p, signed=True) > 0
 
 
-def test_footprints_ccw_convex_and_cover_base(built):
-    kind, geo = built
+def _assert_footprints_cover_base(kind, geo):
+    """Footprints are CCW convex polygons, and every vertex touching the ground lies in one."""
     assert geo.footprints
     for fp in geo.footprints:
         assert fp.ndim == 2 and fp.shape[1] == 2 and len(fp) >= 3
@@ -145,9 +145,13 @@ def test_footprints_ccw_convex_and_cover_base(built):
     inside = np.zeros(len(base), bool)
     for fp in geo.footprints:
         c = fp.mean(0)
-        grown = c + (fp - c) * 1.0 + np.sign(fp - c) * 0.02  # 2 cm tolerance
-        inside |= point_in_polygon(base, grown)
+        inside |= point_in_polygon(base, c + (fp - c) + np.sign(fp - c) * 0.02)  # 2 cm tolerance
     assert inside.all(), f"{kind}: {np.count_nonzero(~inside)} ground vertices outside footprints, e.g. {base[~inside][:3]}"
+
+
+def test_footprints_ccw_convex_and_cover_base(built):
+    kind, geo = built
+    _assert_footprints_cover_base(kind, geo)
 
 
 def test_point_prop_footprint_contains_position():
@@ -465,18 +469,7 @@ def test_indoor_footprints(indoor):
         if kind == "rug":
             assert geo.footprints == []
             continue
-        assert geo.footprints
-        for fp in geo.footprints:
-            assert fp.ndim == 2 and fp.shape[1] == 2 and len(fp) >= 3
-            assert _convex_ccw(fp), f"{kind}: footprint not CCW convex: {fp}"
-        base = np.concatenate([np.asarray(p.mesh.vertices) for p in geo.parts])
-        base = base[base[:, 2] < 0.05][:, :2]
-        assert len(base) > 0, f"{kind}: nothing stands on the floor"
-        inside = np.zeros(len(base), bool)
-        for fp in geo.footprints:
-            c = fp.mean(0)
-            inside |= point_in_polygon(base, c + (fp - c) + np.sign(fp - c) * 0.02)
-        assert inside.all(), f"{kind}: floor vertices outside footprints, e.g. {base[~inside][:3]}"
+        _assert_footprints_cover_base(kind, geo)
         if kind != "room":
             assert any(point_in_polygon(spec["position"], fp)[0] for fp in geo.footprints), kind
 
