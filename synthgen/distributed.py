@@ -9,34 +9,15 @@ still missing and the manifest never holds a frame twice.
 
 from __future__ import annotations
 
-import os
-from dataclasses import replace
 from typing import Callable
 
-from . import format as fmt
 from .config import ConfigError
-
-_backend = None
-
-
-def _worker_backend(config):
-    """One Blender per worker process, reused across the tasks it runs."""
-    global _backend
-    if _backend is None:
-        import sys
-
-        sys.path[:] = [p for p in sys.path if "blender" not in p.lower() and f"{os.sep}bpy{os.sep}" not in p]
-        from .pipeline import _make_backend
-
-        _backend = _make_backend(config)
-    return _backend
 
 
 def _render_sequence_task(job, seq: int) -> tuple[int, int, int]:
-    from .pipeline import render_sequence
+    from .pipeline import render_sequence, worker_backend
 
-    done = frozenset(fmt.frame_key(s, f) for s, f in fmt.iter_frame_keys(job.out))
-    rendered, visible = render_sequence(replace(job, done=done), seq, _worker_backend(job.config))
+    rendered, visible = render_sequence(job.refreshed(), seq, worker_backend(job.config))
     return seq, rendered, visible
 
 

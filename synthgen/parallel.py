@@ -14,27 +14,23 @@ import queue
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Callable
 
-_backend = None
 _reports = None
 
 
 def _init_worker(config, threads: int, reports) -> None:
-    global _backend, _reports
-    import sys
+    global _reports
+    from .pipeline import worker_backend
 
-    # spawn copies the parent's sys.path, which holds Blender's script folders once bpy was
-    # imported there; their internal ``bpy`` package would shadow the real module
-    sys.path[:] = [p for p in sys.path if "blender" not in p.lower() and f"{os.sep}bpy{os.sep}" not in p]
-    from .pipeline import _make_backend
-
-    _backend = _make_backend(config, threads)
+    worker_backend(config, threads)
     _reports = reports
 
 
 def _render_task(job, seq: int) -> tuple[int, int]:
-    from .pipeline import render_sequence
+    from .pipeline import render_sequence, worker_backend
 
-    return render_sequence(job, seq, _backend, report=lambda s, f, v: _reports.put((s, f, v)))
+    # re-read the manifest: a retried sequence renders only the frames still missing
+    return render_sequence(job.refreshed(), seq, worker_backend(job.config),
+                           report=lambda s, f, v: _reports.put((s, f, v)))
 
 
 def render_parallel(job, tasks: list[int], workers: int, report: Callable[[int, int, int], None],
@@ -65,12 +61,7 @@ def render_parallel(job, tasks: list[int], workers: int, report: Callable[[int, 
                         attempts[seq] += 1
                         if attempts[seq] > retries:
                             raise error
-                        from dataclasses import replace
-
-                        from . import format as fmt
-
-                        done = frozenset(fmt.frame_key(s, f) for s, f in fmt.iter_frame_keys(job.out))
-                        pending[pool.submit(_render_task, replace(job, done=done), seq)] = seq
+                        pending[pool.submit(_render_task, job, seq)] = seq
             except BaseException:
                 for future in pending:
                     future.cancel()

@@ -113,6 +113,12 @@ class _Job:
         except PlacementError as exc:
             raise ConfigError(f"--crowd {self.crowd}: {exc} in preset {self.preset['name']}") from None
 
+    def refreshed(self) -> "_Job":
+        """This job with ``done`` re-read from the manifest (what other workers finished since)."""
+        from dataclasses import replace
+
+        return replace(self, done=frozenset(fmt.frame_key(s, f) for s, f in fmt.iter_frame_keys(self.out)))
+
     def todo(self, seq: int) -> list[int]:
         return [f for f in range(self.config.frames) if fmt.frame_key(seq, f) not in self.done]
 
@@ -234,6 +240,25 @@ def _make_backend(config: RenderConfig, threads: int = 0):
 
     width, height = config.resolution
     return get_backend(config.backend)(RenderSettings(width, height, config.samples, threads))
+
+
+_worker_backend = None
+
+
+def worker_backend(config: RenderConfig, threads: int = 0):
+    """The backend of a worker process (``--workers``, Ray): built on first use, then reused.
+
+    Spawned and Ray worker processes may inherit the parent's ``sys.path``, which holds
+    Blender's script folders once bpy was imported there; their internal ``bpy`` package
+    would shadow the real module, so they are dropped before the import.
+    """
+    global _worker_backend
+    if _worker_backend is None:
+        import os
+
+        sys.path[:] = [p for p in sys.path if "blender" not in p.lower() and f"{os.sep}bpy{os.sep}" not in p]
+        _worker_backend = _make_backend(config, threads)
+    return _worker_backend
 
 
 def _remove_stale_temporaries(out: Path) -> None:
