@@ -5,7 +5,7 @@ sequence 1: a camera that sees most of the crowd):
 
 * raster GT        -- ``RasterBackend(rgb=False).render``: depth + instance + semantic
 * raster RGB+GT    -- ``RasterBackend().render``: the same plus the shaded preview
-* Cycles RGB       -- the path-traced RGB render alone (``CyclesBackend._render_rgb``)
+* Cycles RGB       -- the path-traced RGB render alone (``CyclesBackend.render_rgb``)
 * Cycles GT        -- Cycles' own 1-spp ground-truth render alone (``_render_ground_truth``)
 * Cycles RGB+GT    -- ``CyclesBackend.render`` (what ``--backend cycles`` does per frame)
 * Cycles RGB + raster GT -- ``CyclesRasterBackend.render`` (``--backend cycles+raster``)
@@ -52,30 +52,17 @@ def _time(fn, frames, repeat_geometry, name=None):
     return statistics.median(times), times
 
 
-def colourize_depth(depth, lo=None, hi=None):
-    """Log-depth through the turbo colour map, sky (inf) black; ``lo``/``hi`` in metres."""
-    import cv2
-    import numpy as np
-
-    finite = np.isfinite(depth)
-    lo = lo or float(np.percentile(depth[finite], 1))
-    hi = hi or float(np.percentile(depth[finite], 99))
-    t = (np.log(np.clip(depth, lo, hi)) - np.log(lo)) / (np.log(hi) - np.log(lo))
-    image = cv2.applyColorMap(np.round(np.where(finite, t, 0) * 255).astype(np.uint8), cv2.COLORMAP_TURBO)
-    image[~finite] = 0
-    return image[..., ::-1]
-
-
 def write_figure(path, cycles, raster, panel_width=320):
     """Cycles RGB | raster RGB | Cycles depth | raster depth, one row, labelled, depth on one scale."""
     import cv2
     import numpy as np
 
-    finite = np.isfinite(cycles.depth)
-    lo, hi = float(np.percentile(cycles.depth[finite], 1)), float(np.percentile(cycles.depth[finite], 99))
+    from synthgen.colorize import colorize_depth, depth_range
+
+    lo, hi = depth_range(cycles.depth)
     panels = [("Cycles RGB", cycles.rgb), ("raster RGB", raster.rgb),
-              (f"Cycles depth ({lo:.0f}-{hi:.0f} m, log)", colourize_depth(cycles.depth, lo, hi)),
-              ("raster depth", colourize_depth(raster.depth, lo, hi))]
+              (f"Cycles depth ({lo:.0f}-{hi:.0f} m, log)", colorize_depth(cycles.depth, lo, hi)),
+              ("raster depth", colorize_depth(raster.depth, lo, hi))]
     h, w = cycles.rgb.shape[:2]
     size = (panel_width, round(h * panel_width / w))
     row = []
@@ -157,21 +144,14 @@ def main(argv=None) -> int:
         backend.build(scene, environment, geometry[0])
         s = bpy.context.scene
 
-        def cycles_rgb(people):
-            for person in people:   # same pose update as CyclesBackend.render
-                mesh = backend._person_meshes[person.id]
-                mesh.vertices.foreach_set("co", person.vertices.astype("float32").ravel())
-                mesh.update()
-            backend._render_rgb(s)
+        from synthgen.backends.cycles import _quiet
 
         def cycles_gt(people):
-            for person in people:
-                mesh = backend._person_meshes[person.id]
-                mesh.vertices.foreach_set("co", person.vertices.astype("float32").ravel())
-                mesh.update()
-            backend._render_ground_truth(s)
+            backend.pose(people)
+            with _quiet():
+                backend._render_ground_truth(s)
 
-        results["Cycles RGB"], _ = _time(cycles_rgb, args.frames, geometry, "Cycles RGB")
+        results["Cycles RGB"], _ = _time(backend.render_rgb, args.frames, geometry, "Cycles RGB")
         print(f"{'Cycles RGB':26s} {results['Cycles RGB']:8.3f} s/frame  ({args.samples} spp; "
               f"{CPU['Cycles RGB']:.2f} CPU s)")
         results["Cycles GT"], _ = _time(cycles_gt, args.frames, geometry, "Cycles GT")

@@ -6,8 +6,10 @@ and low bounce counts, and ground truth is one unfiltered sample.  The naive
 baseline is what a user would write with bpy: every frame, reset Blender,
 rebuild every object with ``from_pydata`` and a Python loop for the vertex
 colours, render RGB at the same sample count with Cycles' default settings
-(12 bounces, 1.5 px filter, no adaptive sampling, no denoiser), then render
-the Depth and Object Index passes at that sample count too.
+(12 bounces, adaptive sampling at 0.01, OpenImageDenoise, 1.5 px filter), then
+render the Depth and Object Index passes at that sample count too.  A second
+baseline ("vectorised") builds meshes the way synthgen does, so the ratio
+between the two separates the cost of mesh creation from the rest.
 
 Both render the same scene model (same triangles, same camera, same lights)
 and both write the same files (RGB PNG, depth EXR, instance, semantic).
@@ -62,7 +64,6 @@ def naive_build(scene, people, settings) -> None:
     import bpy
 
     from synthgen.backends.cycles import CyclesBackend, _quiet
-    from synthgen.classes import CLASS_IDS
 
     helper = CyclesBackend(settings)
     with _quiet():
@@ -109,12 +110,28 @@ def naive_build(scene, people, settings) -> None:
     for i, light in enumerate(scene.geometry().lights):
         if not (light.night_only and scene.sun_elevation > 2.0):
             helper._light(s, i, light)
-    _ = CLASS_IDS
 
 
-def naive_sequence(scene, settings, frames: int, out: Path) -> list[float]:
-    """Every frame: rebuild everything, render RGB at N samples with Cycles' defaults, then render
-    the passes (Depth, Object Index) at the same N samples."""
+def vectorised_build(scene, people, settings) -> None:
+    """synthgen's own build (``foreach_set`` from numpy), then Cycles' defaults again for every
+    setting synthgen tunes: this baseline differs from synthgen only in rebuilding per frame
+    and in the render settings, not in how meshes are made."""
+    import bpy
+
+    from synthgen.backends.cycles import CyclesBackend
+
+    CyclesBackend(settings).build(scene, scene.geometry(), people)
+    c = bpy.context.scene.cycles
+    bpy.context.scene.render.use_persistent_data = False
+    c.max_bounces, c.diffuse_bounces, c.glossy_bounces = 12, 4, 4
+    c.transmission_bounces, c.volume_bounces, c.transparent_max_bounces = 12, 0, 8
+    c.sample_clamp_indirect = 10.0
+
+
+def naive_sequence(scene, settings, frames: int, out: Path, build=naive_build) -> list[float]:
+    """Every frame: rebuild everything with ``build``, render RGB at N samples with Cycles'
+    defaults (adaptive sampling at 0.01, OpenImageDenoise, 1.5 px Blackman-Harris filter),
+    then render the passes (Depth, Object Index) at the same N samples."""
     import bpy
     import OpenEXR
 
@@ -124,9 +141,12 @@ def naive_sequence(scene, settings, frames: int, out: Path) -> list[float]:
     for f in range(frames):
         start = time.perf_counter()
         people = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])]
-        naive_build(scene, people, settings)
+        build(scene, people, settings)
         s = bpy.context.scene
         s.cycles.samples = settings.samples
+        s.cycles.use_adaptive_sampling, s.cycles.adaptive_threshold = True, 0.01
+        s.cycles.use_denoising, s.cycles.denoiser = True, "OPENIMAGEDENOISE"
+        s.cycles.pixel_filter_type, s.cycles.filter_width = "BLACKMAN_HARRIS", 1.5
         s.render.image_settings.file_format = "PNG"
         s.render.filepath = str(out / f"naive_{f:06d}.png")
         with _quiet():
@@ -148,7 +168,9 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=8)
     parser.add_argument("--samples", type=int, default=16)
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--skip-naive", action="store_true")
+    parser.add_argument("--baseline", choices=("naive", "vectorised", "both", "none"), default="both",
+                        help="naive: from_pydata + Python loops; vectorised: synthgen's mesh build, "
+                             "rebuilt every frame with Cycles' default settings")
     args = parser.parse_args()
     width, height = (int(x) for x in args.resolution.split("x"))
     settings = RenderSettings(width, height, args.samples)
@@ -161,11 +183,13 @@ def main() -> None:
         print(f"synthgen : first frame {ours[0]:.2f} s (includes the build), then "
               f"{np.median(ours[1:]) if len(ours) > 1 else float('nan'):.2f} s/frame median; "
               f"mean {np.mean(ours):.2f} s/frame; RSS {rss_mb():.0f} MB")
-        if not args.skip_naive:
-            naive = naive_sequence(scene, settings, args.frames, Path(tmp))
-            print(f"naive    : {np.median(naive):.2f} s/frame median; mean {np.mean(naive):.2f} s/frame")
-            print(f"speed-up : {np.mean(naive) / np.mean(ours):.2f}x (mean over the sequence), "
-                  f"{np.median(naive) / np.median(ours[1:] if len(ours) > 1 else ours):.2f}x per frame after the build")
+        after_build = np.median(ours[1:] if len(ours) > 1 else ours)
+        baselines = {"naive": naive_build, "vectorised": vectorised_build}
+        for name in {"both": list(baselines), "none": []}.get(args.baseline, [args.baseline]):
+            times = naive_sequence(scene, settings, args.frames, Path(tmp), baselines[name])
+            print(f"{name:10s}: {np.median(times):.2f} s/frame median; mean {np.mean(times):.2f} s/frame  "
+                  f"-> speed-up {np.mean(times) / np.mean(ours):.2f}x (mean over the sequence), "
+                  f"{np.median(times) / after_build:.2f}x per frame after the build")
 
 
 if __name__ == "__main__":

@@ -238,11 +238,9 @@ def pick_samples(ds: Dataset, frames: list[Frame], samples: int) -> list[Frame]:
 
 
 def _save(fig, path: Path) -> None:
-    from .exports import write_bytes
-
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=fig.dpi)
-    write_bytes(path, buf.getvalue())
+    fmt.write_bytes(path, buf.getvalue())
 
 
 def _hours(t: float | None) -> str:

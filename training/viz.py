@@ -28,13 +28,11 @@ def colourize_depth(depth_m: np.ndarray, max_depth: float, valid: np.ndarray | N
     -------
     (H, W, 3) uint8 RGB
     """
-    d = np.asarray(depth_m, dtype=np.float32)
-    finite = np.isfinite(d)
-    t = np.clip((np.where(finite, d, max_depth) - min_depth) / max(max_depth - min_depth, 1e-6), 0.0, 1.0)
-    rgb = cv2.applyColorMap((t * 255).astype(np.uint8), cv2.COLORMAP_TURBO)[..., ::-1]
-    bad = ~finite if valid is None else (~finite | ~np.asarray(valid, dtype=bool))
-    rgb = rgb.copy()
-    rgb[bad] = INVALID_COLOUR
+    from synthgen.colorize import colorize_depth
+
+    rgb = colorize_depth(depth_m, min_depth, max_depth, log=False, sky_color=INVALID_COLOUR)
+    if valid is not None:
+        rgb[~np.asarray(valid, dtype=bool)] = INVALID_COLOUR
     return rgb
 
 

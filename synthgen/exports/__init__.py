@@ -133,10 +133,6 @@ def iter_frames(ds: Dataset, progress: bool = False, desc: str = "exporting") ->
             bar.update(1)
 
 
-write_bytes = fmt.write_bytes
-write_text = fmt.write_text
-
-
 def place_file(src: str | os.PathLike, dst: str | os.PathLike, mode: str = "copy") -> None:
     """Put ``src`` at ``dst`` by ``copy``, relative ``symlink`` or ``hardlink``, atomically
     (replacing what is there)."""

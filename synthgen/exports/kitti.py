@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import format as fmt
-from . import ExportOptions, ExportResult, iter_frames, place_file, write_text
+from . import ExportOptions, ExportResult, iter_frames, place_file
 
 #: Largest depth in metres that the uint16 encoding keeps (round(d * 256) <= 65535).
 MAX_DEPTH = 65535.5 / 256.0
@@ -78,10 +78,10 @@ def export(ds, out: Path, options: ExportOptions) -> ExportResult:
         fmt.write_png(drive / "proj_depth" / "groundtruth" / "image_02" / f"{name}.png", png)
         place_file(frame.path("rgb"), drive / "image_02" / "data" / f"{name}.png", options.images)
         K = frame.K
-        write_text(drive / "intrinsics" / f"{name}.txt", _numbers(K) + "\n")
+        fmt.write_text(drive / "intrinsics" / f"{name}.txt", _numbers(K) + "\n")
         if frame.sequence not in calib_done:
             meta = frame.meta
-            write_text(drive / "calib_cam_to_cam.txt", calib_text(K, meta["width"], meta["height"]))
+            fmt.write_text(drive / "calib_cam_to_cam.txt", calib_text(K, meta["width"], meta["height"]))
             calib_done.add(frame.sequence)
         frames += 1
         valid += int(np.count_nonzero(png))

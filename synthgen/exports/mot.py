@@ -28,7 +28,8 @@ import configparser
 import io
 from pathlib import Path
 
-from . import ExportOptions, ExportResult, iter_frames, place_file, write_text
+from .. import format as fmt
+from . import ExportOptions, ExportResult, iter_frames, place_file
 
 PEDESTRIAN = 1
 
@@ -77,8 +78,8 @@ def export(ds, out: Path, options: ExportOptions) -> ExportResult:
     def finish(seq: int) -> None:
         info = seqs[seq]
         d = out / sequence_name(seq)
-        write_text(d / "gt" / "gt.txt", "".join(format_row(r) + "\n" for r in info["rows"]))
-        write_text(d / "seqinfo.ini", seqinfo(sequence_name(seq), fps, info["last"] + 1, info["w"], info["h"]))
+        fmt.write_text(d / "gt" / "gt.txt", "".join(format_row(r) + "\n" for r in info["rows"]))
+        fmt.write_text(d / "seqinfo.ini", seqinfo(sequence_name(seq), fps, info["last"] + 1, info["w"], info["h"]))
 
     current = None
     for frame in iter_frames(ds, options.progress, "mot"):
