@@ -132,7 +132,7 @@ def simulate(positions: np.ndarray, headings: np.ndarray, radii: np.ndarray, hei
             break
         start = pos.copy()
         for _ in range(substeps):
-            acc = _driving(pos, vel, targets, speed0, active, queue)
+            acc = _driving(pos, vel, targets, speed0)
             acc += _agent_repulsion(pos, radii)
             acc += _obstacle_repulsion(pos, radii, free)
             acc += _cohesion(pos, group_id)
@@ -220,7 +220,7 @@ def _walking_groups(pos, walking, rng) -> np.ndarray:
     return group
 
 
-def _driving(pos, vel, targets, speed0, active, queue) -> np.ndarray:
+def _driving(pos, vel, targets, speed0) -> np.ndarray:
     to = targets - pos
     dist = np.linalg.norm(to, axis=1)
     direction = np.divide(to, dist[:, None], out=np.zeros_like(to), where=dist[:, None] > 1e-6)
