@@ -121,8 +121,8 @@ class CyclesBackend:
         s = bpy.context.scene
         with _quiet():   # selecting Cycles probes for GPU libraries and prints about it
             self._configure(s)
-        # indoors (handheld presets) the room lights set the exposure, whatever the hour
-        self._indoor = scene.preset.get("camera", {}).get("mode") == "handheld"
+        # indoor presets are lit by their own lamps: exposure and emission ignore the hour
+        self._indoor = bool(scene.preset.get("indoor", False))
         period = "day" if self._indoor else scene.period
         self._materials = {name: self._material(name, period) for name in _MATERIAL_PARAMS}
         instance, semantic = [0], [CLASS_IDS["sky"]]
