@@ -198,3 +198,18 @@ def write_fake_dataset(root: str | os.PathLike, sequences: int = 2, frames: int 
             write_frame(root, s, f, depth, instance, semantic, people=extra, time_of_day=hour,
                         period=period, roi_max_depth=roi_max_depth, fps=fps)
     return root
+
+
+def render_once(backend: str, camera: Camera, parts: list[MeshPart], people: list[PersonGeometry] | None = None,
+                samples: int = 1, **options: Any):
+    """Render ``parts`` and ``people`` once with the named backend and return its RenderResult."""
+    from .backends import RenderSettings, get_backend
+    from .scene import Environment
+
+    people = people or []
+    renderer = get_backend(backend)(RenderSettings(camera.width, camera.height, samples), **options)
+    try:
+        renderer.build(bare_scene(camera), Environment(parts, [], []), people)
+        return renderer.render(people)
+    finally:
+        renderer.close()

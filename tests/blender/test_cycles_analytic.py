@@ -4,21 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from synthgen.backends import RenderSettings, get_backend
 from synthgen.camera import Camera, project
-from synthgen.scene import Environment
-from synthgen.testing import bare_scene, box_person, ground, wall
+from synthgen.testing import box_person, ground, render_once, wall
 
 W, H = 64, 48
 
 
 def render(camera, parts, people):
-    backend = get_backend("cycles")(RenderSettings(W, H, samples=1))
-    try:
-        backend.build(bare_scene(camera), Environment(parts, [], []), people)
-        return backend.render(people)
-    finally:
-        backend.close()
+    return render_once("cycles", camera, parts, people)
 
 
 def test_wall_gives_exact_planar_depth_and_box_instance():

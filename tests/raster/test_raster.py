@@ -13,18 +13,13 @@ from synthgen.camera import Camera, pixel_index, project
 from synthgen.classes import CLASS_IDS
 from synthgen.geometry import color_mesh
 from synthgen.scene import Environment, PersonGeometry
-from synthgen.testing import bare_scene, box_person, ground, quad
+from synthgen.testing import bare_scene, box_person, ground, quad, render_once
 
 W, H = 96, 72
 
 
 def render(camera, parts, people, **kwargs):
-    backend = get_backend("raster")(RenderSettings(camera.width, camera.height), **kwargs)
-    try:
-        backend.build(bare_scene(camera), Environment(parts, [], []), people)
-        return backend.render(people)
-    finally:
-        backend.close()
+    return render_once("raster", camera, parts, people, **kwargs)
 
 
 def test_import_synthgen_does_not_import_pyrender():
