@@ -22,8 +22,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from common import rss_mb  # noqa: E402
 
-from synthgen.config import RenderConfig  # noqa: E402
-from synthgen.pipeline import render_dataset  # noqa: E402
+from synthgen.render.config import RenderConfig  # noqa: E402
+from synthgen.render.pipeline import render_dataset  # noqa: E402
 
 
 def main() -> None:

@@ -35,7 +35,7 @@ def make_fake(root: Path, frames: int, width: int = 640, height: int = 480, peop
     looks like a photo (smooth shading + sensor-like noise), the depth has per-pixel detail."""
     import cv2
 
-    from synthgen.colorize import colorize_semantic
+    from synthgen.tools.colorize import colorize_semantic
 
     write_header(root, width, height)
     rng = np.random.default_rng(0)

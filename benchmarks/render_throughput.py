@@ -57,7 +57,7 @@ def write_figure(path, cycles, raster, panel_width=320):
     import cv2
     import numpy as np
 
-    from synthgen.colorize import colorize_depth, depth_range
+    from synthgen.tools.colorize import colorize_depth, depth_range
 
     lo, hi = depth_range(cycles.depth)
     panels = [("Cycles RGB", cycles.rgb), ("raster RGB", raster.rgb),
@@ -91,8 +91,8 @@ def main(argv=None) -> int:
     raster_frames = args.raster_frames or max(args.frames, 30)
 
     from synthgen.backends import RenderSettings, get_backend
-    from synthgen.presets import load_preset
-    from synthgen.scene import person_geometry, sample_scene, sequence_seed
+    from synthgen.scene.presets import load_preset
+    from synthgen.scene.model import person_geometry, sample_scene, sequence_seed
 
     n_geom = 4
     t0 = time.perf_counter()

@@ -5,8 +5,7 @@ only by the Cycles backend, pyrender only by the raster backend, and torch
 only by ``training/``.
 """
 
-__version__ = "0.1.0"
-
-from .dataset import Dataset, Frame, open_dataset  # noqa: E402
+from synthgen._version import __version__
+from synthgen.dataset import Dataset, Frame, open_dataset
 
 __all__ = ["__version__", "open_dataset", "Dataset", "Frame"]

@@ -10,8 +10,8 @@ import argparse
 import sys
 from typing import Callable, Sequence
 
-from .config import ConfigError, RenderConfig, parse_resolution
-from .timeofday import Site
+from synthgen.render.config import ConfigError, RenderConfig, parse_resolution
+from synthgen.core.timeofday import Site
 
 
 class _Parser(argparse.ArgumentParser):
@@ -70,7 +70,7 @@ def _run_render(args: argparse.Namespace) -> int:
         site=Site(args.latitude, args.longitude, args.date, args.timezone),
         overwrite=args.overwrite, resume=args.resume, workers=args.workers, ray=args.ray)
     _check_timezone(args.timezone)
-    from .pipeline import render_dataset
+    from synthgen.render.pipeline import render_dataset
 
     summary = render_dataset(config, progress=not args.quiet)
     print(summary)
@@ -98,8 +98,8 @@ def _add_verify(sub) -> None:
 
 
 def _run_verify(args: argparse.Namespace) -> int:
-    from .format import FormatError
-    from .verify import repair, verify_dataset
+    from synthgen.dataset.format import FormatError
+    from synthgen.dataset.verify import repair, verify_dataset
 
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"--workers {args.workers}: must be >= 1")
@@ -133,8 +133,8 @@ def _add_inspect(sub) -> None:
 
 
 def _run_inspect(args: argparse.Namespace) -> int:
-    from .format import FormatError
-    from .inspection import inspect_dataset
+    from synthgen.dataset.format import FormatError
+    from synthgen.tools.inspect import inspect_dataset
 
     if args.samples < 1:
         raise ConfigError(f"--samples {args.samples}: must be >= 1")
@@ -152,7 +152,7 @@ def _run_inspect(args: argparse.Namespace) -> int:
 
 
 def _add_export(sub) -> None:
-    from .exports import EXPORTERS
+    from synthgen.tools.exports import EXPORTERS
 
     p = sub.add_parser("export", help="convert a dataset to COCO, KITTI depth, WebDataset or MOTChallenge",
                        description="Convert a synthgen dataset to another layout: "
@@ -169,8 +169,8 @@ def _add_export(sub) -> None:
 
 
 def _run_export(args: argparse.Namespace) -> int:
-    from .exports import ExportError, export
-    from .format import FormatError
+    from synthgen.tools.exports import ExportError, export
+    from synthgen.dataset.format import FormatError
 
     if args.shard_size < 1:
         raise ConfigError(f"--shard-size {args.shard_size}: must be >= 1")
@@ -203,8 +203,8 @@ def _add_preview(sub) -> None:
 
 
 def _run_preview(args: argparse.Namespace) -> int:
-    from .format import FormatError
-    from .preview import PreviewError, write_preview
+    from synthgen.dataset.format import FormatError
+    from synthgen.tools.preview import PreviewError, write_preview
 
     out = args.out or f"{args.dir}/preview_{args.sequence:04d}.gif"
     try:
@@ -227,7 +227,7 @@ LAZY = [
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="synthgen", description="Synthetic crowd-scene datasets and depth models.")
-    from . import __version__
+    from synthgen._version import __version__
 
     parser.add_argument("--version", action="version", version=f"synthgen {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)

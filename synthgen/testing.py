@@ -1,11 +1,11 @@
 """Hand-made scenes and datasets for tests, benchmarks and checking things by hand.
 
 * Geometry whose ground truth is known analytically: axis-aligned quads (walls, ground) and
-  box "people", plus a bare :class:`synthgen.scene.Scene` around a given camera.
+  box "people", plus a bare :class:`synthgen.scene.model.Scene` around a given camera.
 * Small contract-conforming datasets written without Blender through the format writers
   (:func:`write_header`, :func:`write_frame`, :func:`write_fake_dataset`).
 
-numpy/trimesh only (OpenCV/OpenEXR through :mod:`synthgen.format` when writing).
+numpy/trimesh only (OpenCV/OpenEXR through :mod:`synthgen.dataset.format` when writing).
 """
 
 from __future__ import annotations
@@ -17,11 +17,11 @@ from typing import Any, Sequence
 import numpy as np
 import trimesh
 
-from . import format as fmt
-from .camera import Camera
-from .geometry import MeshPart, color_mesh
-from .scene import PersonGeometry, Scene
-from .timeofday import Site
+from synthgen.dataset import format as fmt
+from synthgen.core.camera import Camera
+from synthgen.core.geometry import MeshPart, color_mesh
+from synthgen.scene.model import PersonGeometry, Scene
+from synthgen.core.timeofday import Site
 
 
 def bare_scene(camera: Camera, sun_elevation: float = 40.0) -> Scene:
@@ -164,18 +164,18 @@ def write_fake_dataset(root: str | os.PathLike, sequences: int = 2, frames: int 
     Sequence ``s`` is at hour ``hours[s % len(hours)]`` (periods day/twilight/night for the
     default hours).  Each frame has ``people`` visible people plus one invisible person
     (id ``people + 1``).  ``visible_fraction`` adds that field; ``joints`` adds
-    ``joints_2d`` for :data:`synthgen.humans.JOINT_NAMES` (visible / occluded / outside in
+    ``joints_2d`` for :data:`synthgen.assets.humans.JOINT_NAMES` (visible / occluded / outside in
     turn; all outside for the invisible person).
     """
     root = Path(root)
     write_header(root, width, height, fps=fps, roi_max_depth=roi_max_depth, crowd=people + 1,
                  sequences=sequences, frames=frames)
     periods = {12.0: "day", 20.5: "twilight", 23.0: "night"}
-    from .verify import JOINT_VISIBILITY
+    from synthgen.dataset.verify import JOINT_VISIBILITY
 
     n_joints = 0
     if joints:
-        from .humans import JOINT_NAMES
+        from synthgen.assets.humans import JOINT_NAMES
 
         n_joints = len(JOINT_NAMES)
     for s in range(sequences):
@@ -203,8 +203,8 @@ def write_fake_dataset(root: str | os.PathLike, sequences: int = 2, frames: int 
 def render_once(backend: str, camera: Camera, parts: list[MeshPart], people: list[PersonGeometry] | None = None,
                 samples: int = 1, **options: Any):
     """Render ``parts`` and ``people`` once with the named backend and return its RenderResult."""
-    from .backends import RenderSettings, get_backend
-    from .scene import Environment
+    from synthgen.backends import RenderSettings, get_backend
+    from synthgen.scene.model import Environment
 
     people = people or []
     renderer = get_backend(backend)(RenderSettings(camera.width, camera.height, samples), **options)

@@ -1,4 +1,4 @@
-"""Tests for synthgen.humans (pure numpy, fast)."""
+"""Tests for synthgen.assets.humans (pure numpy, fast)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from synthgen.geometry import vertex_colors
-from synthgen.humans import (
+from synthgen.core.geometry import vertex_colors
+from synthgen.assets.humans import (
     JOINT_NAMES,
     PART_MATERIALS,
     Appearance,

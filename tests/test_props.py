@@ -1,4 +1,4 @@
-"""Tests for synthgen.props and the scene presets that use it."""
+"""Tests for synthgen.assets.props and the scene presets that use it."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from synthgen.classes import CLASS_NAMES
-from synthgen.geometry import MATERIALS, LightSpec
-from synthgen.props import (
+from synthgen.core.labels import CLASS_NAMES
+from synthgen.core.geometry import MATERIALS, LightSpec
+from synthgen.assets.props import (
     PROP_KINDS,
     PropGeometry,
     build_prop,
@@ -383,7 +383,7 @@ def indoor(request) -> tuple[str, dict, list[PropGeometry]]:
 
 
 def test_indoor_kinds_registered():
-    from synthgen.props import INDOOR_KINDS, POINT_KINDS
+    from synthgen.assets.props import INDOOR_KINDS, POINT_KINDS
 
     assert set(INDOOR_KINDS) == set(INDOOR_SPECS) and set(INDOOR_KINDS) <= set(POINT_KINDS)
 

@@ -210,7 +210,7 @@ def run_predict(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out}: exists and is not a directory")
-    from synthgen.format import write_depth_exr, write_png
+    from synthgen.dataset.format import write_depth_exr, write_png
 
     from .inference import Predictor
     from .viz import colourize_depth

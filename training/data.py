@@ -89,7 +89,7 @@ class SynthgenSource:
 
     def __init__(self, root: str | os.PathLike) -> None:
         from synthgen import open_dataset
-        from synthgen.format import FormatError
+        from synthgen.dataset.format import FormatError
 
         root = Path(root)
         if not root.exists():
@@ -125,7 +125,7 @@ class SynthgenSource:
         sequence, or a frame missing from the manifest) the nearest earlier
         existing frame is used, and at the very start the current frame itself.
         """
-        from synthgen.format import FormatError
+        from synthgen.dataset.format import FormatError
 
         frame = self.frames[index]
         out: list[np.ndarray] = []
@@ -147,7 +147,7 @@ class SynthgenSource:
 
     def load(self, index: int) -> DepthSample:
         """Read frame ``index``: RGB, depth (metres), valid = ROI pass & finite depth."""
-        from synthgen.format import FormatError
+        from synthgen.dataset.format import FormatError
 
         frame = self.frames[index]
         try:

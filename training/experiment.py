@@ -441,7 +441,7 @@ def _smooth(y: np.ndarray, n: int = 9) -> np.ndarray:
 
 def write_plots(plan: Plan, runs: dict[str, dict[str, Any]]) -> None:
     """``curves.png`` (ROI L1 per arm, mean over seeds) and ``samples.png`` (first seed's predictions)."""
-    from synthgen.format import write_png
+    from synthgen.dataset.format import write_png
 
     from .viz import colourize_depth, make_grid
 

@@ -67,7 +67,7 @@ def write_fake_dataset(root: str | os.PathLike, n_frames: int = 4, height: int =
     -------
     Path of the dataset.
     """
-    from synthgen.classes import CLASS_IDS
+    from synthgen.core.labels import CLASS_IDS
     from synthgen.testing import write_frame, write_header
 
     root = Path(root)

@@ -138,7 +138,7 @@ def output_stems(paths: Sequence[str | os.PathLike]) -> list[str]:
 
 def save_json_atomic(path: str | os.PathLike, data: Any) -> None:
     """JSON written atomically via synthgen's writer; NaN / inf become null (strict JSON)."""
-    from synthgen.format import write_json
+    from synthgen.dataset.format import write_json
 
     def clean(v: Any) -> Any:
         if isinstance(v, dict):

@@ -215,7 +215,7 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
         it, or a config incompatible with the checkpoint - all before writing.
     """
     from tqdm import tqdm
-    from synthgen.format import write_png
+    from synthgen.dataset.format import write_png
 
     from .finetune import finetune_config, load_pretrained
     from .realdata import open_source

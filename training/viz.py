@@ -28,7 +28,7 @@ def colourize_depth(depth_m: np.ndarray, max_depth: float, valid: np.ndarray | N
     -------
     (H, W, 3) uint8 RGB
     """
-    from synthgen.colorize import colorize_depth
+    from synthgen.tools.colorize import colorize_depth
 
     rgb = colorize_depth(depth_m, min_depth, max_depth, log=False, sky_color=INVALID_COLOUR)
     if valid is not None:

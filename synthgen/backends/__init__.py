@@ -1,6 +1,6 @@
 """Render backends, chosen by name and imported only when chosen.
 
-A backend turns a :class:`synthgen.scene.Scene` into image passes.  Every
+A backend turns a :class:`synthgen.scene.model.Scene` into image passes.  Every
 backend returns the same :class:`RenderResult`; this docstring is the one
 place that defines the passes:
 
@@ -10,12 +10,12 @@ pass          shape             dtype     meaning
 rgb           (H, W, 3)         uint8     sRGB colour (Cycles: path traced; raster: shaded)
 depth         (H, W)            float32   planar camera-z depth in metres; +inf = no surface
 instance      (H, W)            uint16    person id (1..65535); 0 = not a person
-semantic      (H, W)            uint8     class id, see :data:`synthgen.classes.CLASS_NAMES`
+semantic      (H, W)            uint8     class id, see :data:`synthgen.core.labels.CLASS_NAMES`
 ============  ================  ========  ==================================================
 
 Ground-truth passes (depth, instance, semantic) are neither anti-aliased nor
 denoised: each pixel is the one surface seen through the pixel centre.  The
-sky and ROI passes are derived from depth by :mod:`synthgen.format`.
+sky and ROI passes are derived from depth by :mod:`synthgen.dataset.format`.
 """
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ class Backend(Protocol):
 
     def build(self, scene, environment, people) -> None:
         """Build the static scene once per sequence; ``people`` is frame 0's
-        list of :class:`synthgen.scene.PersonGeometry`."""
+        list of :class:`synthgen.scene.model.PersonGeometry`."""
 
     def render(self, people) -> RenderResult:
         """Move the people to this frame's geometry (same topology) and render."""

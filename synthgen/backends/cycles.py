@@ -28,8 +28,8 @@ try:
 except ImportError as exc:  # pragma: no cover - exercised only without bpy
     raise ImportError(f"the cycles backend needs the bpy module (pip install bpy==5.0.1): {exc}") from exc
 
-from ..classes import CLASS_IDS
-from . import RenderResult, RenderSettings
+from synthgen.core.labels import CLASS_IDS
+from synthgen.backends import RenderResult, RenderSettings
 
 #: Background depth Cycles writes where a ray hits nothing.
 _CYCLES_NO_HIT = 1e9
@@ -268,7 +268,7 @@ class CyclesBackend:
         links.new(add.outputs["Shader"], out.inputs["Surface"])
         nodes.remove(background)
         if elevation > -1.0:
-            from ..timeofday import sun_direction_world
+            from synthgen.core.timeofday import sun_direction_world
 
             sun = bpy.data.lights.new("sun", "SUN")
             # irradiance fades in through low elevations (atmospheric extinction)

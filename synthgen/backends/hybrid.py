@@ -11,9 +11,9 @@ Needs both ``bpy`` and ``pyrender``.
 
 from __future__ import annotations
 
-from . import RenderResult, RenderSettings
-from .cycles import CyclesBackend
-from .raster import RasterBackend
+from synthgen.backends import RenderResult, RenderSettings
+from synthgen.backends.cycles import CyclesBackend
+from synthgen.backends.raster import RasterBackend
 
 
 class CyclesRasterBackend(CyclesBackend):

@@ -1,7 +1,7 @@
 """The raster backend: OpenGL rasterisation in a headless pyrender context.
 
 It renders the same triangles as the Cycles backend (the ``MeshPart`` lists of
-:mod:`synthgen.scene`), in one pass, into a single-sample framebuffer with
+:mod:`synthgen.scene.model`), in one pass, into a single-sample framebuffer with
 three colour targets:
 
 ==========  =========  =====================================================
@@ -76,8 +76,8 @@ except Exception as exc:  # pragma: no cover - exercised only without pyrender /
         f"(apt libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri, or libosmesa6 with PYOPENGL_PLATFORM=osmesa): "
         f"{type(exc).__name__}: {exc}") from exc
 
-from ..classes import CLASS_IDS  # noqa: E402
-from . import RenderResult, RenderSettings  # noqa: E402
+from synthgen.core.labels import CLASS_IDS  # noqa: E402
+from synthgen.backends import RenderResult, RenderSettings  # noqa: E402
 
 #: Near clipping distance in metres (the Cycles camera's ``clip_start``).
 NEAR = 0.05
@@ -360,7 +360,7 @@ def _outcodes(points: np.ndarray, clip: np.ndarray) -> np.ndarray:
 
 def _lighting(scene) -> dict:
     """Uniforms of the preview shading from the scene's sun and period (linear RGB)."""
-    from ..timeofday import sun_direction_world
+    from synthgen.core.timeofday import sun_direction_world
 
     elevation = float(scene.sun_elevation)
     day = float(np.clip((elevation + 4.0) / 14.0, 0.0, 1.0))          # 0 below -4 deg, 1 above 10 deg

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from synthgen.camera import Camera, project
+from synthgen.core.camera import Camera, project
 from synthgen.testing import box_person, ground, render_once, wall
 
 W, H = 64, 48
@@ -44,7 +44,7 @@ def test_sky_is_infinite_and_ground_depth_matches_projection():
     assert sky.any() and (~sky).any()
     assert (result.semantic[sky] == 0).all() and (result.semantic[~sky] == 1).all()
     # unproject every ground pixel: it must land on z = 0
-    from synthgen.camera import unproject
+    from synthgen.core.camera import unproject
 
     v, u = np.nonzero(~sky)
     points = unproject(np.stack([u, v], 1), result.depth[v, u], camera.K, camera.world_to_camera)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from synthgen import format as fmt
-from synthgen.config import RenderConfig
-from synthgen.pipeline import render_dataset
+from synthgen.dataset import format as fmt
+from synthgen.render.config import RenderConfig
+from synthgen.render.pipeline import render_dataset
 
 ray = pytest.importorskip("ray", reason="Ray is optional: pip install -e .[ray]")
 

@@ -7,12 +7,12 @@ import json
 import numpy as np
 import pytest
 
-from synthgen import format as fmt
+from synthgen.dataset import format as fmt
 from synthgen import open_dataset
-from synthgen.annotate import TORSO_CENTRE_HEIGHT, instance_boxes
-from synthgen.camera import pixel_index, project
-from synthgen.config import RenderConfig
-from synthgen.pipeline import render_dataset
+from synthgen.render.annotate import TORSO_CENTRE_HEIGHT, instance_boxes
+from synthgen.core.camera import pixel_index, project
+from synthgen.render.config import RenderConfig
+from synthgen.render.pipeline import render_dataset
 
 CONFIG = dict(crowd=30, hours="day", frames=2, sequences=1, resolution=(160, 120), samples=2, seed=7)
 
@@ -102,7 +102,7 @@ def test_same_seed_gives_identical_ground_truth(dataset, tmp_path):
 
 
 def test_scene_json_round_trips(dataset):
-    from synthgen.scene import Scene
+    from synthgen.scene.model import Scene
 
     data = json.loads((dataset.root / "sequences/0000/scene.json").read_text())
     assert Scene.from_dict(data).to_dict() == data
@@ -111,7 +111,7 @@ def test_scene_json_round_trips(dataset):
 def test_scene_json_re_renders_identically(dataset):
     """The saved scene model alone rebuilds the same triangles: same depth and ids, bit for bit."""
     from synthgen.backends import RenderSettings, get_backend
-    from synthgen.scene import Scene, person_geometry
+    from synthgen.scene.model import Scene, person_geometry
 
     scene = Scene.from_dict(json.loads((dataset.root / "sequences/0000/scene.json").read_text()))
     people = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[1])]

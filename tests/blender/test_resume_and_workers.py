@@ -9,9 +9,9 @@ import sys
 import time
 from pathlib import Path
 
-from synthgen import format as fmt
-from synthgen.config import RenderConfig
-from synthgen.pipeline import render_dataset
+from synthgen.dataset import format as fmt
+from synthgen.render.config import RenderConfig
+from synthgen.render.pipeline import render_dataset
 
 ARGS = ["--crowd", "12", "--hours", "day", "--sequences", "3", "--frames", "2", "--resolution", "64x48",
         "--samples", "1", "--seed", "4", "--quiet"]

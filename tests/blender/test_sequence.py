@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from synthgen import open_dataset
-from synthgen.config import RenderConfig
-from synthgen.pipeline import render_dataset
+from synthgen.render.config import RenderConfig
+from synthgen.render.pipeline import render_dataset
 
 FRAMES = 30
 

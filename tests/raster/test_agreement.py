@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from synthgen.backends import RenderSettings, get_backend
-from synthgen.presets import load_preset
-from synthgen.scene import person_geometry, sample_scene, sequence_seed
+from synthgen.scene.presets import load_preset
+from synthgen.scene.model import person_geometry, sample_scene, sequence_seed
 
 pytest.importorskip("bpy", reason="the agreement test renders with Cycles (pip install bpy==5.0.1)")
 

@@ -9,10 +9,10 @@ import numpy as np
 import trimesh
 
 from synthgen.backends import RenderSettings, get_backend
-from synthgen.camera import Camera, pixel_index, project
-from synthgen.classes import CLASS_IDS
-from synthgen.geometry import color_mesh
-from synthgen.scene import Environment, PersonGeometry
+from synthgen.core.camera import Camera, pixel_index, project
+from synthgen.core.labels import CLASS_IDS
+from synthgen.core.geometry import color_mesh
+from synthgen.scene.model import Environment, PersonGeometry
 from synthgen.testing import bare_scene, box_person, ground, quad, render_once
 
 W, H = 96, 72
@@ -23,7 +23,7 @@ def render(camera, parts, people, **kwargs):
 
 
 def test_import_synthgen_does_not_import_pyrender():
-    code = ("import sys, synthgen, synthgen.backends, synthgen.pipeline, synthgen.scene; "
+    code = ("import sys, synthgen, synthgen.backends, synthgen.render.pipeline, synthgen.scene.model; "
             "bad = [m for m in ('pyrender', 'OpenGL') if m in sys.modules]; assert not bad, bad")
     subprocess.run([sys.executable, "-c", code], check=True)
 
@@ -55,7 +55,7 @@ def test_ground_depth_matches_rays_and_sky_is_inf():
 
 
 def test_point_projects_to_the_expected_pixel():
-    # small spheres at off-centre points land where synthgen.camera.project puts them (cx, cy, y-down)
+    # small spheres at off-centre points land where synthgen.core.camera.project puts them (cx, cy, y-down)
     camera = Camera(320, 240, 60.0, np.array([0.0, 0.0, 2.0]), yaw_deg=0.0, pitch_deg=5.0, roll_deg=3.0)
     points = np.array([[12.0, 3.0, 3.0], [12.0, -2.5, 0.2], [15.0, 4.0, -0.5], [9.0, -1.0, 2.4]])
     people = []
@@ -137,10 +137,10 @@ def test_night_preview_is_darker_but_ground_truth_is_unchanged():
 
 
 def test_pipeline_writes_the_dataset_layout(tmp_path):
-    from synthgen import format as fmt
+    from synthgen.dataset import format as fmt
     from synthgen import open_dataset
-    from synthgen.config import RenderConfig
-    from synthgen.pipeline import render_dataset
+    from synthgen.render.config import RenderConfig
+    from synthgen.render.pipeline import render_dataset
 
     out = tmp_path / "ds"
     summary = render_dataset(RenderConfig(out=str(out), backend="raster", crowd=5, frames=2, sequences=1,

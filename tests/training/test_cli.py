@@ -56,7 +56,7 @@ def test_torch_free_imports():
 
 def test_train_evaluate_predict(tmp_path, capsys, fake_data):
     pytest.importorskip("torch")
-    from synthgen.format import read_depth_exr, write_png
+    from synthgen.dataset.format import read_depth_exr, write_png
 
     run = tmp_path / "run"
     assert main(["train", "--data", str(fake_data), "--out", str(run), "--config", "tiny", "--epochs", "1",

@@ -68,7 +68,7 @@ def test_bad_folders(tmp_path):
         SynthgenSource(tmp_path / "nope")
     with pytest.raises(UsageError, match="not a synthgen dataset"):
         SynthgenSource(tmp_path)
-    from synthgen import format as fmt
+    from synthgen.dataset import format as fmt
 
     fmt.write_json(tmp_path / fmt.DATASET_FILE, fmt.dataset_header({}, 20.0))
     with pytest.raises(UsageError, match="no completed frame"):

@@ -79,7 +79,7 @@ def test_depth_encodings_decode_to_metres(tmp_path):
     with pytest.raises(UsageError, match="integer"):
         decode_depth(np.ones((2, 2), np.float32), "mm")
 
-    from synthgen.format import write_depth_exr
+    from synthgen.dataset.format import write_depth_exr
 
     rgb = np.full((4, 6, 3), 100, np.uint8)
     cases = {"mm": (np.uint16(2500), 2.5), "tum": (np.uint16(5000), 1.0), "kitti": (np.uint16(512), 2.0)}

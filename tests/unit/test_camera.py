@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from synthgen.camera import Camera, pixel_index, project, sample_cctv_camera, to_camera, unproject
+from synthgen.core.camera import Camera, pixel_index, project, sample_cctv_camera, to_camera, unproject
 
 
 def make(**kw):

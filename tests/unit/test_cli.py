@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from synthgen import format as fmt
+from synthgen.dataset import format as fmt
 from synthgen.cli import main
 
 
@@ -83,7 +83,7 @@ def test_unknown_argument_exits_2(capsys):
 
 
 def test_import_is_light():
-    code = ("import sys, synthgen, synthgen.cli, synthgen.scene, synthgen.pipeline; "
+    code = ("import sys, synthgen, synthgen.cli, synthgen.scene.model, synthgen.render.pipeline; "
             "heavy = [m for m in ('bpy', 'torch', 'pyrender', 'OpenGL') if m in sys.modules]; "
             "print(json.dumps(heavy))")
     out = subprocess.run([sys.executable, "-c", "import json; " + code], capture_output=True, text=True, check=True)

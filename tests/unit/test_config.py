@@ -1,6 +1,6 @@
 import pytest
 
-from synthgen.config import ConfigError, RenderConfig, parse_resolution
+from synthgen.render.config import ConfigError, RenderConfig, parse_resolution
 
 
 @pytest.mark.parametrize("kw,match", [

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from synthgen.crowd import MARGIN, FreeSpace, PlacementError, place_crowd
-from synthgen.presets import load_preset, points_in_polygon
-from synthgen.scene import build_environment, expand_preset
+from synthgen.scene.crowd import MARGIN, FreeSpace, PlacementError, place_crowd
+from synthgen.scene.presets import load_preset, points_in_polygon
+from synthgen.scene.model import build_environment, expand_preset
 
 
 @pytest.fixture(scope="module")

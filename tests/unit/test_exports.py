@@ -8,10 +8,10 @@ import cv2
 import numpy as np
 import pytest
 
-from synthgen import format as fmt
+from synthgen.dataset import format as fmt
 from synthgen.cli import main
 from synthgen.dataset import open_dataset
-from synthgen.exports import ExportError, export
+from synthgen.tools.exports import ExportError, export
 from synthgen.testing import write_fake_dataset, write_frame, write_header
 
 
@@ -27,7 +27,7 @@ def test_coco_masks_boxes_and_keypoints(dataset, tmp_path):
     from pycocotools import mask as mask_utils
     from pycocotools.coco import COCO
 
-    from synthgen.humans import JOINT_NAMES
+    from synthgen.assets.humans import JOINT_NAMES
 
     result = export("coco", dataset, tmp_path / "coco")
     assert result.frames == 6 and result.details["annotations"] == 12

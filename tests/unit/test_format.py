@@ -3,7 +3,7 @@ import json
 import numpy as np
 import pytest
 
-from synthgen import format as fmt
+from synthgen.dataset import format as fmt
 from synthgen.dataset import open_dataset
 
 

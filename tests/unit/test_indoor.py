@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import synthgen.camera
-from synthgen.presets import load_preset, points_in_polygon
-from synthgen.props import build_prop, polygon_area, polygons_intersect
-from synthgen.scene import GROUND_COLORS, build_environment, expand_preset
+import synthgen.core.camera
+from synthgen.scene.presets import load_preset, points_in_polygon
+from synthgen.assets.props import build_prop, polygon_area, polygons_intersect
+from synthgen.scene.model import GROUND_COLORS, build_environment, expand_preset
 
 NAME = "indoor_room"
 SEEDS = (0, 1, 2)
@@ -160,7 +160,7 @@ def test_handheld_views_see_nyu_depths(preset, room):
         xy = region.min(0) + rng.uniform(size=2) * np.ptp(region, axis=0)
         look = target.min(0) + rng.uniform(size=2) * np.ptp(target, axis=0)
         yaw = np.degrees(np.arctan2(*(look - xy)[::-1])) + rng.normal(0, 8.0)
-        camera = synthgen.camera.Camera(W, H, rng.uniform(*cam["hfov_deg"]), np.array([*xy, rng.uniform(*cam["height_m"])]),
+        camera = synthgen.core.camera.Camera(W, H, rng.uniform(*cam["hfov_deg"]), np.array([*xy, rng.uniform(*cam["height_m"])]),
                                         yaw, rng.uniform(*cam["pitch_deg"]), rng.uniform(*cam["roll_deg"]))
         u, v = np.meshgrid([0, W - 1, (W - 1) / 2], [0, H - 1, (H - 1) / 2])
         rays = np.linalg.solve(camera.K, np.stack([u.ravel(), v.ravel(), np.ones(u.size)])).T @ camera.rotation
@@ -170,9 +170,9 @@ def test_handheld_views_see_nyu_depths(preset, room):
 
 
 def test_sample_scene_with_handheld_camera(preset, room):
-    if not hasattr(synthgen.camera, "sample_handheld_camera"):
+    if not hasattr(synthgen.core.camera, "sample_handheld_camera"):
         pytest.skip("the handheld camera sampler is not implemented yet")
-    from synthgen.scene import sample_scene
+    from synthgen.scene.model import sample_scene
 
     region = np.asarray(preset["camera"]["region"], dtype=float)
     walkable = [np.asarray(w["polygon"], dtype=float) for w in preset["walkable"]]

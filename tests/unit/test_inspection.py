@@ -4,10 +4,10 @@ import cv2
 import numpy as np
 import pytest
 
-from synthgen import colorize
+from synthgen.tools import colorize
 from synthgen.cli import main
 from synthgen.dataset import open_dataset
-from synthgen.inspection import DepthStats, inspect_dataset
+from synthgen.tools.inspect import DepthStats, inspect_dataset
 from synthgen.testing import write_fake_dataset
 
 

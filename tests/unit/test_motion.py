@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from synthgen.presets import load_preset
-from synthgen.scene import sample_scene
+from synthgen.scene.presets import load_preset
+from synthgen.scene.model import sample_scene
 
 FPS = 10.0
 

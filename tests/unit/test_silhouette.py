@@ -1,8 +1,8 @@
 import numpy as np
 
-from synthgen.camera import Camera
-from synthgen.scene import PersonGeometry
-from synthgen.silhouette import silhouette_counts
+from synthgen.core.camera import Camera
+from synthgen.scene.model import PersonGeometry
+from synthgen.render.silhouette import silhouette_counts
 
 
 def _quad(pid, corners):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from synthgen.timeofday import HoursError, NAMED_HOURS, Site, parse_hours, period, sample_hour, sun_position
+from synthgen.core.timeofday import HoursError, NAMED_HOURS, Site, parse_hours, period, sample_hour, sun_position
 
 
 @pytest.mark.parametrize("text,expected", [

@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from synthgen import format as fmt
+from synthgen.dataset import format as fmt
 from synthgen.cli import main
 from synthgen.testing import fake_frame_arrays, write_fake_dataset, write_frame
-from synthgen.verify import mask_extents, repair, verify_dataset
+from synthgen.dataset.verify import mask_extents, repair, verify_dataset
 
 
 @pytest.fixture

@@ -1,0 +1,1 @@
+"""Numpy-only foundations: geometry, polygons, camera, time of day and label constants."""

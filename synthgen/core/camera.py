@@ -1,0 +1,189 @@
+"""Pinhole CCTV cameras: intrinsics, extrinsics, sampling and projection.
+
+Conventions (OpenCV)
+--------------------
+* World: z up, metres, ground at z = 0.
+* Camera axes: x right, y down, z forward.  ``world_to_camera`` maps world
+  points to these axes.
+* Pixels: the centre of pixel (u, v) = (column, row) is at integer coordinates,
+  so the principal point of a centred optical axis is ((W - 1) / 2, (H - 1) / 2),
+  and a pixel index is ``floor(coordinate + 0.5)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class Camera:
+    """A static pinhole camera.
+
+    Attributes
+    ----------
+    width, height : int
+        Image size in pixels.
+    hfov_deg : float
+        Horizontal field of view in degrees; square pixels.
+    position : (3,) float64
+        Optical centre in world metres.
+    yaw_deg : float
+        Heading of the optical axis, degrees counter-clockwise from world +x.
+    pitch_deg : float
+        Downward tilt of the optical axis below the horizon, degrees.
+    roll_deg : float
+        Rotation about the optical axis, degrees (positive = clockwise in the image).
+    """
+
+    width: int
+    height: int
+    hfov_deg: float
+    position: np.ndarray
+    yaw_deg: float
+    pitch_deg: float
+    roll_deg: float = 0.0
+
+    @property
+    def focal_px(self) -> float:
+        """Focal length in pixels."""
+        return 0.5 * self.width / np.tan(np.radians(self.hfov_deg) / 2.0)
+
+    @property
+    def K(self) -> np.ndarray:
+        """(3, 3) float64 intrinsics in pixels, OpenCV convention."""
+        f = self.focal_px
+        return np.array([[f, 0.0, (self.width - 1) / 2.0],
+                         [0.0, f, (self.height - 1) / 2.0],
+                         [0.0, 0.0, 1.0]])
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """(3, 3) world-to-camera rotation (rows are the camera axes in world coordinates)."""
+        yaw, pitch, roll = np.radians([self.yaw_deg, self.pitch_deg, self.roll_deg])
+        forward = np.array([np.cos(pitch) * np.cos(yaw), np.cos(pitch) * np.sin(yaw), -np.sin(pitch)])
+        right = np.array([np.sin(yaw), -np.cos(yaw), 0.0])
+        down = np.cross(forward, right)
+        # roll: rotate the right/down axes about forward
+        c, s = np.cos(roll), np.sin(roll)
+        right, down = c * right + s * down, -s * right + c * down
+        return np.stack([right, down, forward])
+
+    @property
+    def world_to_camera(self) -> np.ndarray:
+        """(4, 4) float64 extrinsics in OpenCV camera axes."""
+        R = self.rotation
+        M = np.eye(4)
+        M[:3, :3] = R
+        M[:3, 3] = -R @ np.asarray(self.position, dtype=np.float64)
+        return M
+
+    @property
+    def camera_to_world(self) -> np.ndarray:
+        """(4, 4) inverse of :attr:`world_to_camera`."""
+        return np.linalg.inv(self.world_to_camera)
+
+    def to_dict(self) -> dict:
+        """JSON-safe parameters."""
+        return {"width": self.width, "height": self.height, "hfov_deg": self.hfov_deg,
+                "position": [float(x) for x in self.position], "yaw_deg": self.yaw_deg,
+                "pitch_deg": self.pitch_deg, "roll_deg": self.roll_deg}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Camera":
+        return cls(int(d["width"]), int(d["height"]), float(d["hfov_deg"]),
+                   np.asarray(d["position"], dtype=np.float64), float(d["yaw_deg"]),
+                   float(d["pitch_deg"]), float(d.get("roll_deg", 0.0)))
+
+
+def to_camera(points: np.ndarray, world_to_camera: np.ndarray) -> np.ndarray:
+    """(N, 3) world points -> (N, 3) camera-axis points (z = planar depth, metres)."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    return points @ world_to_camera[:3, :3].T + world_to_camera[:3, 3]
+
+
+def project(points: np.ndarray, K: np.ndarray, world_to_camera: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Project world points.
+
+    Returns
+    -------
+    uv : (N, 2) float64
+        Pixel coordinates (column, row), OpenCV convention.
+    z : (N,) float64
+        Camera-z (planar depth) in metres; ``<= 0`` means behind the camera.
+    """
+    cam = to_camera(points, world_to_camera)
+    z = cam[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        uvw = cam @ np.asarray(K, dtype=np.float64).T
+        uv = uvw[:, :2] / uvw[:, 2:3]
+    return uv, z
+
+
+def unproject(uv: np.ndarray, depth: np.ndarray, K: np.ndarray, world_to_camera: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`project`: pixels (N, 2) with planar depths (N,) -> (N, 3) world points."""
+    uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
+    depth = np.asarray(depth, dtype=np.float64).reshape(-1)
+    rays = np.linalg.solve(np.asarray(K, dtype=np.float64), np.vstack([uv.T, np.ones(len(uv))])).T
+    cam = rays * depth[:, None]
+    R, t = world_to_camera[:3, :3], world_to_camera[:3, 3]
+    return (cam - t) @ R
+
+
+def pixel_index(uv: np.ndarray) -> np.ndarray:
+    """Continuous pixel coordinates -> integer (column, row) indices."""
+    return np.floor(np.asarray(uv) + 0.5).astype(np.int64)
+
+
+def sample_cctv_camera(width: int, height: int, ranges: dict, target_xy: np.ndarray,
+                       rng: np.random.Generator) -> Camera:
+    """Draw an elevated CCTV camera whose optical axis hits the ground at ``target_xy``.
+
+    Parameters
+    ----------
+    ranges : dict
+        The preset's ``[camera]`` table: ``height_m``, ``pitch_deg``, ``hfov_deg``,
+        ``roll_deg`` ([lo, hi] each) and ``azimuth_deg`` ([lo, hi], the direction
+        from the target towards the camera, degrees CCW from +x).
+    target_xy : (2,) float
+        Ground point the optical axis aims at.
+    """
+    def draw(key: str, default: tuple[float, float]) -> float:
+        lo, hi = ranges.get(key, default)
+        return float(rng.uniform(lo, hi))
+
+    h = draw("height_m", (3.0, 12.0))
+    pitch = draw("pitch_deg", (15.0, 60.0))
+    hfov = draw("hfov_deg", (45.0, 90.0))
+    roll = draw("roll_deg", (-3.0, 3.0))
+    azimuth = draw("azimuth_deg", (0.0, 360.0))
+    distance = h / np.tan(np.radians(pitch))
+    direction = np.array([np.cos(np.radians(azimuth)), np.sin(np.radians(azimuth))])
+    position = np.array([*(np.asarray(target_xy, dtype=float) + distance * direction), h])
+    yaw = (azimuth + 180.0) % 360.0  # look back at the target
+    return Camera(width, height, hfov, position, yaw, pitch, roll)
+
+
+def sample_handheld_camera(width: int, height: int, ranges: dict, rng: np.random.Generator) -> Camera:
+    """Draw an eye-height handheld camera (indoor presets, ``[camera] mode = "handheld"``).
+
+    Parameters
+    ----------
+    ranges : dict
+        ``region`` (polygon where the operator stands), ``target`` (polygon
+        looked towards), ``height_m``, ``pitch_deg`` (downward positive),
+        ``hfov_deg``, ``roll_deg`` ([lo, hi] each).
+    """
+    from synthgen.scene.presets import sample_in_polygon
+
+    def draw(key: str, default: tuple[float, float]) -> float:
+        lo, hi = ranges.get(key, default)
+        return float(rng.uniform(lo, hi))
+
+    xy = sample_in_polygon(np.asarray(ranges["region"], dtype=float), 1, rng)[0]
+    look = sample_in_polygon(np.asarray(ranges["target"], dtype=float), 1, rng)[0]
+    yaw = float(np.degrees(np.arctan2(look[1] - xy[1], look[0] - xy[0])) + rng.normal(0.0, 8.0))
+    position = np.array([xy[0], xy[1], draw("height_m", (1.3, 1.8))])
+    return Camera(width, height, draw("hfov_deg", (55.0, 65.0)), position, yaw % 360.0,
+                  draw("pitch_deg", (-5.0, 25.0)), draw("roll_deg", (-4.0, 4.0)))

@@ -1,0 +1,336 @@
+"""The synthgen dataset layout: the one module that both the writer and the reader use.
+
+Layout (see ``docs/format.md``)::
+
+    OUT/dataset.json                        format_version, synthgen version, resolved config,
+                                            class map, roi_max_depth, units
+    OUT/manifest.jsonl                      one line per completed frame, appended only after
+                                            all its files are in place
+    OUT/sequences/SSSS/scene.json           the sequence's scene model (re-renders identically)
+    OUT/sequences/SSSS/rgb/FFFFFF.png       (H, W, 3) uint8 sRGB
+    OUT/sequences/SSSS/depth/FFFFFF.exr     (H, W) float32 channel "Z": planar camera-z depth in
+                                            metres; +inf where no surface (sky)
+    OUT/sequences/SSSS/instance/FFFFFF.png  (H, W) uint16: 0 = no person, else the person id
+    OUT/sequences/SSSS/semantic/FFFFFF.png  (H, W) uint8 class ids (class map in dataset.json)
+    OUT/sequences/SSSS/sky/FFFFFF.png       (H, W) uint8, 255 = sky = exactly the non-finite depth
+    OUT/sequences/SSSS/roi/FFFFFF.png       (H, W) uint8, 255 = finite depth <= roi_max_depth
+    OUT/sequences/SSSS/meta/FFFFFF.json     per-frame metadata
+
+Every file is written atomically (a temporary file in the same folder, then
+``os.replace``), so a crash never leaves a half-written file under its final
+name, and a frame enters the manifest only after all its files exist.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+
+from synthgen._version import __version__
+from synthgen.core.labels import CLASS_NAMES
+
+FORMAT_VERSION = "1.0"
+
+#: Image passes: name -> (folder, file extension, dtype, description).
+PASSES: dict[str, tuple[str, str, str, str]] = {
+    "rgb": ("rgb", "png", "uint8", "(H, W, 3) 8-bit sRGB colour"),
+    "depth": ("depth", "exr", "float32", "(H, W) planar camera-z depth in metres, +inf for sky"),
+    "instance": ("instance", "png", "uint16", "(H, W) person id, 0 = no person"),
+    "semantic": ("semantic", "png", "uint8", "(H, W) semantic class id"),
+    "sky": ("sky", "png", "uint8", "(H, W) 255 where depth is not finite, else 0"),
+    "roi": ("roi", "png", "uint8", "(H, W) 255 where depth is finite and <= roi_max_depth"),
+}
+
+DATASET_FILE = "dataset.json"
+MANIFEST_FILE = "manifest.jsonl"
+SCENE_FILE = "scene.json"
+UNITS = {"depth": "metres", "position": "metres", "K": "pixels", "time_of_day": "hours (local)",
+         "sun": "degrees", "velocity": "metres/second"}
+
+
+class FormatError(Exception):
+    """A dataset file is missing, corrupt or violates the format; the message names the file."""
+
+
+# --------------------------------------------------------------------------- paths
+
+def sequence_dir(root: str | os.PathLike, sequence: int) -> Path:
+    """``root/sequences/SSSS``."""
+    return Path(root) / "sequences" / f"{sequence:04d}"
+
+
+def pass_path(root: str | os.PathLike, sequence: int, frame: int, name: str) -> Path:
+    """Path of pass ``name`` (a key of :data:`PASSES` or ``"meta"``) of one frame."""
+    if name == "meta":
+        folder, ext = "meta", "json"
+    else:
+        folder, ext = PASSES[name][0], PASSES[name][1]
+    return sequence_dir(root, sequence) / folder / f"{frame:06d}.{ext}"
+
+
+def frame_key(sequence: int, frame: int) -> str:
+    """The manifest key ``"SSSS/FFFFFF"`` of a frame."""
+    return f"{sequence:04d}/{frame:06d}"
+
+
+# --------------------------------------------------------------------------- atomic writes
+
+def _default_file_mode() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
+_FILE_MODE = _default_file_mode()   # mkstemp creates 0600 files; datasets are meant to be shared
+
+
+def atomic_write(path: str | os.PathLike, write: Any, suffix: str | None = None) -> None:
+    """Call ``write(tmp_path)`` then rename onto ``path`` (same directory, so atomic).
+
+    The temporary file gets the usual permissions (0666 minus the umask), and is
+    removed if ``write`` fails.
+    """
+    path = Path(path)
+    suffix = path.suffix if suffix is None else suffix
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{suffix}", dir=path.parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.chmod(tmp, _FILE_MODE)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically."""
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as f:
+            f.write(data)
+
+    atomic_write(path, write)
+
+
+def write_text(path: str | os.PathLike, text: str) -> None:
+    """Write UTF-8 ``text`` to ``path`` atomically."""
+    write_bytes(path, text.encode("utf-8"))
+
+
+def write_json(path: str | os.PathLike, data: Any) -> None:
+    """Write ``data`` as indented JSON, atomically."""
+    write_text(path, json.dumps(data, indent=1, allow_nan=False, default=_json_default) + "\n")
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.floating,)):
+        return float(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (np.bool_,)):
+        return bool(obj)
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def write_png(path: str | os.PathLike, image: np.ndarray) -> None:
+    """Write a uint8 (H, W), (H, W, 3) RGB or uint16 (H, W) array as PNG, atomically."""
+    import cv2
+
+    image = np.ascontiguousarray(image)
+    if image.dtype not in (np.uint8, np.uint16):
+        raise TypeError(f"PNG passes are uint8 or uint16, got {image.dtype}")
+    if image.ndim == 3:
+        image = np.ascontiguousarray(image[..., ::-1])  # cv2 wants BGR
+
+    def write(tmp: str) -> None:
+        if not cv2.imwrite(tmp, image, [cv2.IMWRITE_PNG_COMPRESSION, 3]):
+            raise OSError(f"could not write {path}")
+
+    atomic_write(Path(path), write, ".png")
+
+
+def write_depth_exr(path: str | os.PathLike, depth: np.ndarray) -> None:
+    """Write (H, W) float32 metres as a single-channel ``Z`` EXR (ZIP compressed), atomically."""
+    import OpenEXR
+
+    # OpenEXR silently writes garbage for strided views: always pass a C-contiguous copy.
+    depth = np.ascontiguousarray(depth, dtype=np.float32)
+    if depth.ndim != 2:
+        raise ValueError(f"depth must be (H, W), got shape {depth.shape}")
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+
+    def write(tmp: str) -> None:
+        with OpenEXR.File(header, {"Z": depth}) as f:
+            f.write(tmp)
+
+    atomic_write(Path(path), write, ".exr")
+
+
+# --------------------------------------------------------------------------- reading
+
+def read_png(path: str | os.PathLike, dtype: str) -> np.ndarray:
+    """Read a PNG pass; RGB comes back as (H, W, 3) RGB.  Raises :class:`FormatError`."""
+    import cv2
+
+    path = Path(path)
+    if not path.is_file():
+        raise FormatError(f"{path}: missing")
+    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if image is None:
+        raise FormatError(f"{path}: not a decodable PNG")
+    if image.dtype != np.dtype(dtype):
+        raise FormatError(f"{path}: expected {dtype}, found {image.dtype}")
+    if image.ndim == 3 and image.shape[2] in (3, 4):
+        # cvtColor is ~10x faster than a reversed-channel copy (ascontiguousarray(image[..., 2::-1]))
+        image = cv2.cvtColor(image, cv2.COLOR_BGR2RGB if image.shape[2] == 3 else cv2.COLOR_BGRA2RGB)
+    elif image.ndim == 3:
+        image = np.ascontiguousarray(image[..., 2::-1])
+    return image
+
+
+def read_depth_exr(path: str | os.PathLike) -> np.ndarray:
+    """Read the ``Z`` channel of a depth EXR as (H, W) float32 metres.  Raises :class:`FormatError`."""
+    import OpenEXR
+
+    path = Path(path)
+    if not path.is_file():
+        raise FormatError(f"{path}: missing")
+    try:
+        with OpenEXR.File(str(path)) as f:
+            channels = f.channels()
+            if "Z" not in channels:
+                raise FormatError(f"{path}: no 'Z' channel (has {sorted(channels)})")
+            return np.asarray(channels["Z"].pixels, dtype=np.float32)
+    except FormatError:
+        raise
+    except Exception as exc:  # OpenEXR raises plain RuntimeError/OSError on truncation
+        raise FormatError(f"{path}: not a readable EXR ({exc})") from None
+
+
+def read_pass(root: str | os.PathLike, sequence: int, frame: int, name: str) -> Any:
+    """Read one pass (or ``"meta"``) of one frame."""
+    path = pass_path(root, sequence, frame, name)
+    if name == "meta":
+        return read_json(path)
+    if name == "depth":
+        return read_depth_exr(path)
+    return read_png(path, PASSES[name][2])
+
+
+def read_json(path: str | os.PathLike) -> Any:
+    """Read a JSON file, raising :class:`FormatError` naming it when missing or invalid."""
+    path = Path(path)
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except FileNotFoundError:
+        raise FormatError(f"{path}: missing") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise FormatError(f"{path}: invalid JSON ({exc})") from None
+
+
+# --------------------------------------------------------------------------- derived masks
+
+def sky_mask(depth: np.ndarray) -> np.ndarray:
+    """(H, W) uint8: 255 exactly where ``depth`` is not finite."""
+    return np.where(np.isfinite(depth), 0, 255).astype(np.uint8)
+
+
+def roi_mask(depth: np.ndarray, roi_max_depth: float) -> np.ndarray:
+    """(H, W) uint8: 255 where depth is finite and <= ``roi_max_depth`` metres."""
+    with np.errstate(invalid="ignore"):
+        return np.where(np.isfinite(depth) & (depth <= roi_max_depth), 255, 0).astype(np.uint8)
+
+
+# --------------------------------------------------------------------------- dataset.json and manifest
+
+def dataset_header(config: dict[str, Any], roi_max_depth: float) -> dict[str, Any]:
+    """The content of ``dataset.json`` for a resolved render ``config``."""
+    return {
+        "format_version": FORMAT_VERSION,
+        "synthgen_version": __version__,
+        "config": config,
+        "class_map": {str(i): name for i, name in enumerate(CLASS_NAMES)},
+        "roi_max_depth": float(roi_max_depth),
+        "units": UNITS,
+        "passes": {name: {"path": f"sequences/SSSS/{folder}/FFFFFF.{ext}", "dtype": dtype, "description": desc}
+                   for name, (folder, ext, dtype, desc) in PASSES.items()},
+    }
+
+
+def read_header(root: str | os.PathLike) -> dict[str, Any]:
+    """Read and sanity-check ``dataset.json``."""
+    path = Path(root) / DATASET_FILE
+    header = read_json(path)
+    if not isinstance(header, dict) or "format_version" not in header:
+        raise FormatError(f"{path}: not a synthgen dataset header (no format_version)")
+    major = str(header["format_version"]).split(".")[0]
+    if major != FORMAT_VERSION.split(".")[0]:
+        raise FormatError(f"{path}: format_version {header['format_version']} is not supported "
+                          f"(this synthgen reads {FORMAT_VERSION})")
+    return header
+
+
+def append_manifest(root: str | os.PathLike, entry: dict[str, Any]) -> None:
+    """Append one completed frame to ``manifest.jsonl`` (one ``write`` call, then fsync).
+
+    A line is appended only once all the frame's files have been renamed into
+    place, so every manifest line names a complete frame.
+    """
+    import fcntl
+
+    line = json.dumps(entry, separators=(",", ":"), default=_json_default) + "\n"
+    path = Path(root) / MANIFEST_FILE
+    with open(path, "a") as f:
+        # parallel workers append to one manifest: lock so lines never interleave
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX)
+        try:
+            f.write(line)
+            f.flush()
+            os.fsync(f.fileno())
+        finally:
+            fcntl.flock(f.fileno(), fcntl.LOCK_UN)
+
+
+def read_manifest(root: str | os.PathLike) -> list[dict[str, Any]]:
+    """Completed frames, in the order they were finished.
+
+    A torn last line (a crash in the middle of an append) is ignored; duplicate
+    keys keep their last entry.
+    """
+    path = Path(root) / MANIFEST_FILE
+    if not path.exists():
+        return []
+    entries: dict[str, dict[str, Any]] = {}
+    with open(path) as f:
+        for line in f:
+            line = line.strip()
+            if not line:
+                continue
+            try:
+                entry = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            entries[frame_key(entry["sequence"], entry["frame"])] = entry
+    return list(entries.values())
+
+
+def rewrite_manifest(root: str | os.PathLike, entries: list[dict[str, Any]]) -> None:
+    """Replace ``manifest.jsonl`` atomically with ``entries``."""
+    write_text(Path(root) / MANIFEST_FILE,
+               "".join(json.dumps(e, separators=(",", ":"), default=_json_default) + "\n" for e in entries))
+
+
+def iter_frame_keys(root: str | os.PathLike) -> Iterator[tuple[int, int]]:
+    """(sequence, frame) of every frame listed in the manifest."""
+    for entry in read_manifest(root):
+        yield int(entry["sequence"]), int(entry["frame"])

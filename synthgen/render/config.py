@@ -1,0 +1,155 @@
+"""The render configuration: one flat, validated dataclass.
+
+Every field is documented; :meth:`RenderConfig.validate` turns bad input
+into a one-line :class:`ConfigError` before anything is rendered or written.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from synthgen.core.timeofday import HoursError, Site, parse_hours
+
+MAX_CROWD = 5000
+MAX_PIXELS = 4096 * 4096
+
+
+class ConfigError(ValueError):
+    """Invalid user input; the message is a single line suitable for ``error: ...``."""
+
+
+@dataclass
+class RenderConfig:
+    """What ``synthgen render`` renders.
+
+    Attributes
+    ----------
+    crowd : int or None
+        People per sequence; None takes the preset's default.  0..5000.
+    hours : str
+        ``day``, ``dawn``, ``dusk``, ``night``, an hour (``20.5``, ``20:30``) or a
+        range (``6-9``); the hour is sampled per sequence.
+    scene : str
+        Preset name (a file ``scenes/NAME.toml``) or a path to a preset file.
+    sequences : int
+        Number of sequences (each with its own camera, crowd, hour).
+    frames : int
+        Frames per sequence.
+    fps : float
+        Frame rate of sequences, frames per second.
+    resolution : tuple[int, int]
+        (width, height) in pixels.
+    samples : int
+        Cycles path-tracing samples for RGB (ground truth always uses 1
+        unfiltered sample per pixel).
+    seed : int
+        Dataset seed; each sequence's seed derives from (seed, sequence).
+    out : str
+        Output folder.
+    roi_max_depth : float
+        Metres; the ROI pass marks finite depth at or below it.
+    backend : str
+        Renderer, by name: ``cycles``.
+    site : Site
+        Latitude/longitude/date/timezone that set the sun.
+    overwrite : bool
+        Replace a different dataset already in ``out``.
+    resume : bool
+        Continue the dataset in ``out``, rendering only frames missing from its manifest.
+    workers : int
+        Worker processes, each with its own Blender; sequences are the work units.
+        The output does not depend on it.
+    ray : str or None
+        Ray cluster address (``auto`` = the running cluster, ``local`` = start one on
+        this machine).
+    """
+
+    crowd: int | None = None
+    hours: str = "day"
+    scene: str = "festival_entrance"
+    sequences: int = 2
+    frames: int = 1
+    fps: float = 10.0
+    resolution: tuple[int, int] = (320, 240)
+    samples: int = 16
+    seed: int = 0
+    out: str = "out/synthgen"
+    roi_max_depth: float = 200.0
+    backend: str = "cycles"
+    site: Site = field(default_factory=Site)
+    overwrite: bool = False
+    resume: bool = False
+    workers: int = 1
+    ray: str | None = None
+
+    def hour_range(self) -> tuple[float, float]:
+        """Parsed ``hours``."""
+        try:
+            return parse_hours(self.hours)
+        except HoursError as exc:
+            raise ConfigError(str(exc)) from None
+
+    def validate(self) -> None:
+        """Raise :class:`ConfigError` for the first invalid field (writes nothing)."""
+        if self.crowd is not None and not (0 <= int(self.crowd) <= MAX_CROWD):
+            raise ConfigError(f"--crowd {self.crowd}: must be between 0 and {MAX_CROWD}")
+        self.hour_range()
+        w, h = self.resolution
+        if w <= 0 or h <= 0:
+            raise ConfigError(f"--resolution {w}x{h}: width and height must be positive")
+        if w * h > MAX_PIXELS:
+            raise ConfigError(f"--resolution {w}x{h}: larger than 4096x4096")
+        for name in ("sequences", "frames", "samples"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"--{name} {getattr(self, name)}: must be at least 1")
+        if self.sequences > 100000 or self.frames > 100000:
+            raise ConfigError("--sequences and --frames must be at most 100000")
+        if not self.fps > 0:
+            raise ConfigError(f"--fps {self.fps}: must be positive")
+        if not self.roi_max_depth > 0:
+            raise ConfigError(f"--roi-max-depth {self.roi_max_depth}: must be positive")
+        if not 1 <= self.workers <= 256:
+            raise ConfigError(f"--workers {self.workers}: must be between 1 and 256")
+        if self.overwrite and self.resume:
+            raise ConfigError("--overwrite and --resume exclude each other")
+        if not -90 <= self.site.latitude <= 90 or not -180 <= self.site.longitude <= 180:
+            raise ConfigError("latitude must lie in -90..90 and longitude in -180..180")
+        check_output_dir(self.out)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-safe resolved config (what ``dataset.json`` records)."""
+        d = dataclasses.asdict(self)
+        d["resolution"] = list(self.resolution)
+        for transient in ("overwrite", "resume", "out", "workers", "ray"):
+            d.pop(transient)
+        return d
+
+
+def parse_resolution(text: str) -> tuple[int, int]:
+    """``"320x240"`` -> (320, 240); raises :class:`ConfigError`."""
+    match = re.fullmatch(r"\s*(-?\d+)\s*[xX]\s*(-?\d+)\s*", str(text))
+    if not match:
+        raise ConfigError(f"--resolution {text!r}: expected WIDTHxHEIGHT, e.g. 320x240")
+    w, h = int(match.group(1)), int(match.group(2))
+    if w <= 0 or h <= 0:
+        raise ConfigError(f"--resolution {text}: width and height must be positive")
+    return w, h
+
+
+def check_output_dir(out: str | os.PathLike) -> None:
+    """Refuse an output path that is a file or cannot be created/written."""
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise ConfigError(f"--out {out}: exists and is not a directory")
+    probe = path
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ConfigError(f"--out {out}: {probe} is not a directory")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise ConfigError(f"--out {out}: {probe} is not writable")

@@ -1,0 +1,79 @@
+"""Local parallel rendering: N worker processes, each with its own Blender.
+
+Work units are sequences.  Scenes are seeded from (dataset seed, sequence),
+so the output is the same whatever the number of workers or the order in
+which they finish.  Workers append to the manifest themselves (each append is
+one locked ``write``); the parent only aggregates progress.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import queue
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Callable
+
+_reports = None
+
+
+def _init_worker(config, threads: int, reports) -> None:
+    global _reports
+    from synthgen.render.pipeline import worker_backend
+
+    worker_backend(config, threads)
+    _reports = reports
+
+
+def _render_task(job, seq: int) -> tuple[int, int]:
+    from synthgen.render.pipeline import render_sequence, worker_backend
+
+    # re-read the manifest: a retried sequence renders only the frames still missing
+    return render_sequence(job.refreshed(), seq, worker_backend(job.config),
+                           report=lambda s, f, v: _reports.put((s, f, v)))
+
+
+def render_parallel(job, tasks: list[int], workers: int, report: Callable[[int, int, int], None],
+                    retries: int = 1) -> None:
+    """Render ``tasks`` (sequence numbers) on ``workers`` processes.
+
+    A sequence whose worker raised is retried ``retries`` times (its
+    completed frames are kept: a retry renders only what the manifest lacks).
+    """
+    workers = min(workers, len(tasks))
+    threads = max(1, (os.cpu_count() or 1) // workers)
+    ctx = mp.get_context("spawn")   # a fresh interpreter per worker: bpy is not fork-safe
+    with ctx.Manager() as manager:
+        reports = manager.Queue()
+        with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
+                                 initargs=(job.config, threads, reports)) as pool:
+            attempts = {seq: 0 for seq in tasks}
+            pending = {pool.submit(_render_task, job, seq): seq for seq in tasks}
+            try:
+                while pending:
+                    finished, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+                    _drain(reports, report)
+                    for future in finished:
+                        seq = pending.pop(future)
+                        error = future.exception()
+                        if error is None:
+                            continue
+                        attempts[seq] += 1
+                        if attempts[seq] > retries:
+                            raise error
+                        pending[pool.submit(_render_task, job, seq)] = seq
+            except BaseException:
+                for future in pending:
+                    future.cancel()
+                raise
+            finally:
+                _drain(reports, report)
+
+
+def _drain(reports, report) -> None:
+    while True:
+        try:
+            seq, frame, visible = reports.get_nowait()
+        except queue.Empty:
+            return
+        report(seq, frame, visible)

@@ -1,0 +1,50 @@
+"""Distributed rendering on a Ray cluster (``synthgen render ... --ray ADDRESS``).
+
+Optional: ``pip install .[ray]``.  Work units are sequences, seeded from
+(dataset seed, sequence), so the cluster's size and scheduling never change
+the output.  Workers write to the shared output path themselves; a task first
+re-reads the manifest, so a retried task renders only the frames that are
+still missing and the manifest never holds a frame twice.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from synthgen.render.config import ConfigError
+
+
+def _render_sequence_task(job, seq: int) -> tuple[int, int, int]:
+    from synthgen.render.pipeline import render_sequence, worker_backend
+
+    rendered, visible = render_sequence(job.refreshed(), seq, worker_backend(job.config))
+    return seq, rendered, visible
+
+
+def render_ray(job, tasks: list[int], address: str, report: Callable[[int, int, int], None],
+               retries: int = 2) -> None:
+    """Submit one Ray task per sequence to the cluster at ``address``.
+
+    ``auto`` joins the running cluster; ``local`` starts a private one on this
+    machine (what the tests use; Ray no longer has a single-process mode).
+    """
+    try:
+        import ray
+    except ImportError:
+        raise ConfigError("--ray needs Ray: pip install -e .[ray]") from None
+    started_here = not ray.is_initialized()
+    if started_here:
+        ray.init(address=None if address == "local" else address, ignore_reinit_error=True,
+                 log_to_driver=False, include_dashboard=False)
+    # one CPU-wide task per worker node slot: Cycles itself uses every thread it gets
+    remote = ray.remote(max_retries=retries, retry_exceptions=True)(_render_sequence_task)
+    try:
+        pending = [remote.remote(job, seq) for seq in tasks]
+        while pending:
+            finished, pending = ray.wait(pending, num_returns=1)
+            seq, rendered, visible = ray.get(finished[0])
+            for _ in range(rendered):
+                report(seq, -1, visible // max(rendered, 1))
+    finally:
+        if started_here:
+            ray.shutdown()

@@ -1,0 +1,111 @@
+"""Each person's silhouette with no occluder, counted at pixel centres.
+
+Used to measure ``visible_fraction`` (visible pixels / unoccluded silhouette
+pixels) and truncation.  The coverage test is the one the renderers apply: a
+pixel belongs to a triangle when its centre (integer OpenCV coordinates) lies
+inside the projected triangle.  Small triangles (almost all of them) are
+tested exactly and vectorised; the few large ones of a person standing close
+to the camera are filled with OpenCV at 1/16 px precision, so memory and time
+stay bounded.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from synthgen.core.camera import to_camera
+
+_NEAR = 0.05          # metres; triangles closer than this are dropped (none are, for CCTV cameras)
+_SMALL = 64           # triangles whose clipped bounding box has at most this many pixels go exact
+_SUBPIXEL = 4         # cv2 fixed-point bits for the large ones
+
+
+def silhouette_counts(people, K: np.ndarray, world_to_camera: np.ndarray, width: int,
+                      height: int) -> dict[int, tuple[int, bool]]:
+    """Pixels each person would cover in the image with no occluder, and truncation.
+
+    Parameters
+    ----------
+    people : list of synthgen.scene.model.PersonGeometry
+        World-space posed meshes.
+    K, world_to_camera : ndarray
+        (3, 3) intrinsics and (4, 4) extrinsics.
+    width, height : int
+        Image size.
+
+    Returns
+    -------
+    dict
+        ``id -> (pixels, truncated)``: unoccluded pixels inside the image, and
+        whether the person's projection extends past the image border (or behind
+        the camera) while part of it is inside.
+    """
+    mask = np.zeros((height, width), dtype=np.uint8)
+    out: dict[int, tuple[int, bool]] = {}
+    K = np.asarray(K, dtype=np.float64)
+    for person in people:
+        cam = to_camera(person.vertices, world_to_camera)
+        in_front = cam[:, 2] > _NEAR
+        if not in_front.any():
+            out[person.id] = (0, False)
+            continue
+        with np.errstate(divide="ignore", invalid="ignore"):
+            uv = (cam @ K.T)[:, :2] / cam[:, 2:3]
+        keep = in_front[person.faces].all(axis=1)
+        tris = uv[person.faces[keep]]                             # (F, 3, 2)
+        visible_uv = uv[in_front]
+        outside = (~in_front).any() or bool(
+            (visible_uv[:, 0] < -0.5).any() or (visible_uv[:, 0] > width - 0.5).any()
+            or (visible_uv[:, 1] < -0.5).any() or (visible_uv[:, 1] > height - 0.5).any())
+        pixels, box = _rasterize(tris, mask)
+        if box is not None:
+            x0, y0, x1, y1 = box
+            mask[y0:y1, x0:x1] = 0
+        out[person.id] = (pixels, bool(outside and pixels > 0))
+    return out
+
+
+def _rasterize(tris: np.ndarray, mask: np.ndarray) -> tuple[int, tuple[int, int, int, int] | None]:
+    """Fill the union of 2D triangles into ``mask`` (which must be zero); return the pixel count
+    and the touched box (x0, y0, x1, y1) so the caller can clear it."""
+    height, width = mask.shape
+    if len(tris) == 0:
+        return 0, None
+    lo = np.ceil(tris.min(axis=1)).astype(np.int64)
+    hi = np.floor(tris.max(axis=1)).astype(np.int64)
+    lo = np.maximum(lo, 0)
+    hi[:, 0] = np.minimum(hi[:, 0], width - 1)
+    hi[:, 1] = np.minimum(hi[:, 1], height - 1)
+    span = hi - lo + 1
+    valid = (span > 0).all(axis=1)
+    if not valid.any():
+        return 0, None
+    tris, lo, hi, span = tris[valid], lo[valid], hi[valid], span[valid]
+    box = (int(lo[:, 0].min()), int(lo[:, 1].min()), int(hi[:, 0].max()) + 1, int(hi[:, 1].max()) + 1)
+    counts = span[:, 0] * span[:, 1]
+    small = counts <= _SMALL
+    if small.any():
+        t, lo_s, span_s, c = tris[small], lo[small], span[small], counts[small]
+        total = int(c.sum())
+        index = np.repeat(np.arange(len(t)), c)
+        offset = np.arange(total) - np.repeat(np.cumsum(c) - c, c)
+        px = lo_s[index, 0] + offset % span_s[index, 0]
+        py = lo_s[index, 1] + offset // span_s[index, 0]
+        a, b, cc = t[index, 0], t[index, 1], t[index, 2]
+        p = np.stack([px, py], axis=1).astype(np.float64)
+        e0, e1, e2 = _edge(a, b, p), _edge(b, cc, p), _edge(cc, a, p)
+        covered = ((e0 >= 0) & (e1 >= 0) & (e2 >= 0)) | ((e0 <= 0) & (e1 <= 0) & (e2 <= 0))
+        mask[py[covered], px[covered]] = 1
+    if (~small).any():
+        import cv2
+
+        scale = 1 << _SUBPIXEL
+        for tri in tris[~small]:
+            cv2.fillConvexPoly(mask, np.round(tri * scale).astype(np.int32), 1, lineType=cv2.LINE_8,
+                               shift=_SUBPIXEL)
+    x0, y0, x1, y1 = box
+    return int(np.count_nonzero(mask[y0:y1, x0:x1])), box
+
+
+def _edge(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
+    return (b[:, 0] - a[:, 0]) * (p[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (p[:, 0] - a[:, 0])

@@ -1,0 +1,1 @@
+"""The renderer-independent scene model: presets, sampling, crowd placement and motion."""

@@ -1,0 +1,556 @@
+"""The renderer-independent scene model (pure numpy/trimesh; never imports bpy).
+
+A :class:`Scene` is everything needed to render one sequence: the preset
+(environment), the camera, the time of day and sun, and the people with their
+state at every frame.  It round-trips through JSON (``scene.json``), and the
+same JSON always builds the same triangles.
+
+:func:`build_environment` and :func:`person_geometry` turn the model into
+:class:`~synthgen.core.geometry.MeshPart` lists that every backend renders.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+import trimesh
+
+from synthgen.assets import humans, props
+from synthgen.core.camera import Camera, sample_cctv_camera
+from synthgen.scene.crowd import FreeSpace, PlacementError, place_crowd
+from synthgen.core.geometry import LightSpec, MeshPart, color_mesh, concatenate, merge_parts
+from synthgen.scene.presets import points_in_polygon, sample_in_polygon
+from synthgen.core.timeofday import Site, period, sample_hour, sun_position
+
+SCENE_VERSION = 1
+PLACEMENT_ATTEMPTS = 4
+
+#: sRGB base colours of the ground materials.
+GROUND_COLORS = {
+    "grass": (0.30, 0.42, 0.17),
+    "asphalt": (0.22, 0.22, 0.23),
+    "paving": (0.55, 0.52, 0.48),
+    "dirt": (0.45, 0.36, 0.25),
+    "wood": (0.52, 0.36, 0.22),
+    "carpet": (0.46, 0.43, 0.39),
+    "tiles": (0.78, 0.77, 0.74),
+}
+
+
+@dataclass
+class PersonState:
+    """One person at one frame.
+
+    Attributes
+    ----------
+    position : (2,) float64
+        World xy of the centre between the feet (on the ground, z = 0), metres.
+    heading : float
+        Facing direction, radians counter-clockwise from +x.
+    pose : humans.Pose
+        Body pose (stand / walk at a gait phase / arms raised).
+    velocity : (2,) float64
+        World xy velocity, metres per second.
+    """
+
+    position: np.ndarray
+    heading: float
+    pose: humans.Pose
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+
+    def to_dict(self) -> dict:
+        return {"position": [float(x) for x in self.position], "heading": float(self.heading),
+                "pose": self.pose.to_dict(), "velocity": [float(x) for x in self.velocity]}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "PersonState":
+        return cls(np.asarray(d["position"], dtype=float), float(d["heading"]),
+                   humans.Pose.from_dict(d["pose"]), np.asarray(d.get("velocity", [0, 0]), dtype=float))
+
+
+@dataclass
+class Person:
+    """A person's identity and looks (constant over a sequence).
+
+    Attributes
+    ----------
+    id : int
+        Instance id, 1..65535, stable within the sequence.
+    appearance : humans.Appearance
+        Height, build, skin, hair, clothes, accessories.
+    group : str
+        ``"queue"``, ``"cluster"`` or ``"sparse"``: how the crowd placed them.
+    """
+
+    id: int
+    appearance: humans.Appearance
+    group: str = "sparse"
+
+
+@dataclass
+class Scene:
+    """One sequence's scene.
+
+    Attributes
+    ----------
+    preset : dict
+        The preset as loaded, with ``[[scatter]]`` already expanded into ``props``.
+    seed : int
+        Sequence seed (derived from the dataset seed and the sequence number).
+    camera : Camera
+        Static for the whole sequence.
+    hour : float
+        Local time of day in hours.
+    sun_elevation, sun_azimuth : float
+        Degrees; azimuth is a compass bearing (world +y is north, +x east).
+    site : Site
+        Where and when.
+    people : list[Person]
+        Everyone in the scene.
+    frames : list[list[PersonState]]
+        ``frames[f][i]`` is ``people[i]`` at frame ``f``.
+    fps : float
+        Frames per second.
+    """
+
+    preset: dict
+    seed: int
+    camera: Camera
+    hour: float
+    sun_elevation: float
+    sun_azimuth: float
+    site: Site
+    people: list[Person]
+    frames: list[list[PersonState]]
+    fps: float = 10.0
+    #: Built geometry, cached by :func:`sample_scene` (not serialised; rebuilt from ``preset`` and ``seed``).
+    environment: "Environment | None" = field(default=None, repr=False, compare=False)
+
+    def geometry(self) -> "Environment":
+        """The static environment geometry (built on first use)."""
+        if self.environment is None:
+            self.environment = build_environment(self.preset, self.seed)
+        return self.environment
+
+    @property
+    def period(self) -> str:
+        """``day``, ``twilight`` or ``night`` from the sun's elevation."""
+        return period(self.sun_elevation)
+
+    def to_dict(self) -> dict:
+        return {
+            "scene_version": SCENE_VERSION,
+            "preset": {k: v for k, v in self.preset.items() if not k.startswith("_")},
+            "seed": self.seed, "camera": self.camera.to_dict(), "hour": self.hour,
+            "sun": {"elevation": self.sun_elevation, "azimuth": self.sun_azimuth},
+            "site": {"latitude": self.site.latitude, "longitude": self.site.longitude,
+                     "date": self.site.date, "timezone": self.site.timezone},
+            "fps": self.fps,
+            "people": [{"id": p.id, "group": p.group, "appearance": p.appearance.to_dict()} for p in self.people],
+            "frames": [[s.to_dict() for s in states] for states in self.frames],
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Scene":
+        return cls(
+            preset=d["preset"], seed=int(d["seed"]), camera=Camera.from_dict(d["camera"]),
+            hour=float(d["hour"]), sun_elevation=float(d["sun"]["elevation"]),
+            sun_azimuth=float(d["sun"]["azimuth"]), site=Site(**d["site"]),
+            people=[Person(int(p["id"]), humans.Appearance.from_dict(p["appearance"]), p.get("group", "sparse"))
+                    for p in d["people"]],
+            frames=[[PersonState.from_dict(s) for s in states] for states in d["frames"]],
+            fps=float(d.get("fps", 10.0)),
+        )
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=1)
+
+    @classmethod
+    def from_json(cls, text: str) -> "Scene":
+        return cls.from_dict(json.loads(text))
+
+
+# --------------------------------------------------------------------------- sampling
+
+def sequence_seed(dataset_seed: int, sequence: int) -> int:
+    """Seed of one sequence, independent of how many workers render the dataset."""
+    return int(np.random.SeedSequence([int(dataset_seed), int(sequence)]).generate_state(1)[0])
+
+
+def expand_preset(preset: dict, rng: np.random.Generator) -> dict:
+    """Copy of ``preset`` with its ``[[scatter]]`` tables expanded into concrete ``props``."""
+    preset = copy.deepcopy(preset)
+    scattered = []
+    for table in preset.get("scatter", []):
+        scattered.extend(props.scatter_specs(table, rng))
+    preset["props"] = list(preset.get("props", [])) + scattered
+    preset["scatter"] = []
+    return preset
+
+
+def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, float], width: int, height: int,
+                 frames: int = 1, fps: float = 10.0, site: Site = Site()) -> Scene:
+    """Draw one sequence's scene from a preset.
+
+    Parameters
+    ----------
+    preset : dict
+        From :func:`synthgen.scene.presets.load_preset`.
+    seed : int
+        Sequence seed; the same seed gives the same scene.
+    crowd : int
+        Number of people.
+    hours : (float, float)
+        Range of local hours to sample the time of day from.
+    width, height : int
+        Image size in pixels.
+    frames : int
+        Number of frames; with more than one the crowd walks
+        (:func:`animate`, :mod:`synthgen.scene.motion`).
+    fps : float
+        Frame rate of the sequence.
+    site : Site
+        Where and when, for the sun.
+    """
+    rng = np.random.default_rng(seed)
+    preset = expand_preset(preset, np.random.default_rng([seed, 1]))
+    environment = build_environment(preset, seed)
+
+    hour = sample_hour(hours, rng)
+    elevation, azimuth = sun_position(hour, site)
+
+    walkable = [np.asarray(w["polygon"], dtype=float) for w in preset["walkable"]]
+
+    crowd_cfg = preset.get("crowd", {})
+    people, states = [], []
+    radii = np.empty(crowd)
+    for i in range(crowd):
+        appearance = humans.sample_appearance(rng)
+        people.append(Person(i + 1, appearance))
+    poses = [humans.sample_pose(rng) for _ in range(crowd)]
+    for i in range(crowd):
+        radii[i] = humans.build_person(people[i].appearance, poses[i]).footprint_radius
+    for attempt in range(PLACEMENT_ATTEMPTS):
+        # random placement can jam in small areas (rooms): retry with new positions, and after
+        # the first failure with everybody standing (the smallest footprint)
+        free = FreeSpace(walkable, environment.footprints, tuple(preset["ground"]["size"]))
+        try:
+            slots = place_crowd(radii, free, preset.get("goals", []), rng,
+                                queue_fraction=float(crowd_cfg.get("queue_fraction", 0.25)),
+                                cluster_fraction=float(crowd_cfg.get("cluster_fraction", 0.45)))
+            break
+        except PlacementError:
+            if attempt == PLACEMENT_ATTEMPTS - 1:
+                raise
+            poses = [p if p.kind == "stand" else humans.Pose("stand") for p in poses]
+            radii = np.array([humans.build_person(people[i].appearance, poses[i]).footprint_radius
+                              for i in range(crowd)])
+    for i, slot in enumerate(slots):
+        people[i].group = slot.group
+        pose = poses[i]
+        if slot.group == "queue" and pose.kind == "arms_raised":
+            pose = humans.Pose("stand")
+        states.append(PersonState(slot.position, slot.heading, pose))
+    props_points = [np.asarray(part.mesh.vertices) for part in environment.parts if part.semantic != "ground"]
+    camera = choose_camera(preset["camera"], width, height, np.array([s.position for s in states]).reshape(-1, 2),
+                           environment.footprints, rng,
+                           np.concatenate(props_points) if props_points else np.empty((0, 3)))
+    if frames == 1:
+        tracks = [states]
+    else:
+        tracks = animate(people, states, radii, preset, free, frames, fps, np.random.default_rng([seed, 4]))
+    return Scene(preset=preset, seed=seed, camera=camera, hour=hour, sun_elevation=elevation,
+                 sun_azimuth=azimuth, site=site, people=people, frames=tracks, fps=fps, environment=environment)
+
+
+def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, footprints: list[np.ndarray],
+                  rng: np.random.Generator, prop_points: np.ndarray | None = None,
+                  candidates: int = 12) -> Camera:
+    """Sample a CCTV camera that watches the crowd.
+
+    Candidates aim at a point of the preset's target polygon, or half the
+    time at a person, from the preset's ranges of height, pitch, field of view
+    and azimuth.  The first candidate that sees a reasonable crowd
+    (a fifth of the people, or 25, at a usable size) is taken, so heights, pitches and fields
+    of view keep their full ranges; otherwise the one that sees most.
+    Candidates standing inside a prop's footprint, or with a prop right in
+    front of the lens (a tree crown, a tent roof: ``prop_points`` within 4 m
+    over more than 15% of the view; indoors within 0.8 m), are skipped.
+    """
+    if ranges.get("mode", "cctv") == "handheld":
+        from synthgen.core.camera import sample_handheld_camera
+
+        # indoors a candidate is skipped when furniture fills the view within arm's length
+        for _ in range(candidates):
+            camera = sample_handheld_camera(width, height, ranges, rng)
+            if prop_points is None or _blocked_fraction(camera, prop_points, near=0.8) <= 0.15:
+                break
+        return camera
+    target_poly = np.asarray(ranges["target"], dtype=float)
+    best, best_score = None, -1.0
+    for _ in range(candidates):
+        if len(people_xy) and rng.uniform() < 0.5:
+            target = people_xy[rng.integers(len(people_xy))] + rng.normal(0, 2.0, 2)
+        else:
+            target = sample_in_polygon(target_poly, 1, rng)[0]
+        camera = sample_cctv_camera(width, height, ranges, target, rng)
+        if any(points_in_polygon(camera.position[None, :2], fp)[0] for fp in footprints):
+            continue
+        if prop_points is not None and _blocked_fraction(camera, prop_points) > 0.15:
+            continue
+        score = _people_in_view(camera, people_xy)
+        if score > best_score:
+            best, best_score = camera, score
+        if score >= min(0.2 * len(people_xy), 25):
+            break
+    if best is None:   # every candidate stood in a prop: take a fresh one anyway
+        best = sample_cctv_camera(width, height, ranges, sample_in_polygon(target_poly, 1, rng)[0], rng)
+    return best
+
+
+def _blocked_fraction(camera: Camera, points: np.ndarray, near: float = 4.0, grid: tuple[int, int] = (8, 6)) -> float:
+    """Share of a coarse grid over the image in which some prop vertex lies within ``near`` metres."""
+    from synthgen.core.camera import to_camera
+
+    if len(points) == 0:
+        return 0.0
+    cam = to_camera(points, camera.world_to_camera)
+    close = (cam[:, 2] > 0.05) & (cam[:, 2] < near)
+    if not close.any():
+        return 0.0
+    cam = cam[close]
+    uv = cam[:, :2] / cam[:, 2:3] * camera.focal_px + np.array([camera.K[0, 2], camera.K[1, 2]])
+    gx = np.floor(uv[:, 0] / camera.width * grid[0]).astype(int)
+    gy = np.floor(uv[:, 1] / camera.height * grid[1]).astype(int)
+    inside = (gx >= 0) & (gx < grid[0]) & (gy >= 0) & (gy < grid[1])
+    cells = np.unique(gy[inside] * grid[0] + gx[inside])
+    return len(cells) / float(grid[0] * grid[1])
+
+
+def _people_in_view(camera: Camera, people_xy: np.ndarray) -> float:
+    """How many people the camera shows at a usable size: torso inside the image and a
+    projected body height of at least 8% of the image height (occlusion ignored)."""
+    from synthgen.core.camera import project
+
+    if len(people_xy) == 0:
+        return 0.0
+    n = len(people_xy)
+    feet = np.concatenate([people_xy, np.zeros((n, 1))], axis=1)
+    torso = feet + [0.0, 0.0, 1.1]
+    head = feet + [0.0, 0.0, 1.75]
+    uv, z = project(np.concatenate([feet, torso, head]), camera.K, camera.world_to_camera)
+    uv_feet, uv_torso, uv_head = uv[:n], uv[n:2 * n], uv[2 * n:]
+    inside = (z[n:2 * n] > 0.5) & (uv_torso[:, 0] >= 0) & (uv_torso[:, 0] < camera.width) \
+        & (uv_torso[:, 1] >= 0) & (uv_torso[:, 1] < camera.height)
+    tall = np.abs(uv_feet[:, 1] - uv_head[:, 1]) >= 0.08 * camera.height
+    return float(np.count_nonzero(inside & tall))
+
+
+def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, preset: dict, free: FreeSpace,
+            frames: int, fps: float, rng: np.random.Generator) -> list[list[PersonState]]:
+    """Walk the crowd for ``frames`` frames with :func:`synthgen.scene.motion.simulate`.
+
+    Moving people get a walk pose whose gait phase follows the distance walked
+    and whose stride grows with speed; people who stand keep their pose.
+    """
+    from synthgen.scene.motion import simulate
+
+    track = simulate(np.array([s.position for s in start]), np.array([s.heading for s in start]),
+                     radii, np.array([p.appearance.height for p in people]), [p.group for p in people],
+                     preset.get("goals", []), free, frames, fps, rng)
+    # idling: standing people turn a little (a few degrees, every few seconds) and cheering
+    # people wave; their feet stay where they are
+    idle_phase = rng.uniform(0, 2 * np.pi, len(start))
+    idle_period = rng.uniform(3.0, 7.0, len(start))
+    out = []
+    for f in range(frames):
+        states = []
+        t = f / fps
+        for i, s0 in enumerate(start):
+            speed = float(track.speeds_smooth[f, i])
+            heading = float(track.headings[f, i])
+            if speed > 0.2:
+                pose = humans.Pose("walk", phase=float(track.phases[f, i]),
+                                   stride=float(np.clip(speed / 1.3, 0.3, 1.0)))
+            else:
+                wave = np.sin(2 * np.pi * t / idle_period[i] + idle_phase[i])
+                heading += 0.06 * wave
+                if s0.pose.kind == "arms_raised":
+                    pose = humans.Pose("arms_raised", arm_raise=float(np.clip(0.8 + 0.2 * wave, 0.0, 1.0)),
+                                       arms=s0.pose.arms)
+                else:
+                    pose = s0.pose if s0.pose.kind != "walk" else humans.Pose("stand")
+            states.append(PersonState(track.positions[f, i].copy(), heading, pose, track.velocities[f, i].copy()))
+        out.append(states)
+    return out
+
+
+# --------------------------------------------------------------------------- geometry
+
+@dataclass
+class Environment:
+    """Static geometry of a scene.
+
+    Attributes
+    ----------
+    parts : list[MeshPart]
+        Ground and props in world coordinates, merged per (semantic, material).
+    lights : list[LightSpec]
+        Artificial lights (lamp posts, stalls, stage).
+    footprints : list[(K, 2) ndarray]
+        Ground polygons that people must not stand in.
+    """
+
+    parts: list[MeshPart]
+    lights: list[LightSpec]
+    footprints: list[np.ndarray]
+
+
+def build_environment(preset: dict, seed: int) -> Environment:
+    """Ground plus every prop of an expanded preset, deterministic in ``seed``."""
+    rng = np.random.default_rng([seed, 2])
+    parts = build_ground(preset["ground"], rng)
+    lights: list[LightSpec] = []
+    footprints: list[np.ndarray] = []
+    for i, spec in enumerate(preset.get("props", [])):
+        try:
+            geometry = props.build_prop(spec, np.random.default_rng([seed, 3, i]))
+        except ValueError as exc:
+            raise ValueError(f"preset {preset.get('name')}: props[{i}]: {exc}") from None
+        parts.extend(geometry.parts)
+        lights.extend(geometry.lights)
+        footprints.extend(geometry.footprints)
+    return Environment(merge_parts(parts), lights, footprints)
+
+
+def build_ground(ground: dict, rng: np.random.Generator, cells: int = 96) -> list[MeshPart]:
+    """A flat ground grid at z = 0 with vertex-colour variation, plus path patches.
+
+    Path patches lie 1 cm above the ground so they never z-fight.
+    """
+    size = np.asarray(ground.get("size", [160.0, 160.0]), dtype=float)
+    base = ground.get("material", "grass")
+    xs = np.linspace(-size[0] / 2, size[0] / 2, cells + 1)
+    ys = np.linspace(-size[1] / 2, size[1] / 2, cells + 1)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    vertices = np.stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)], axis=1)
+    idx = np.arange((cells + 1) ** 2).reshape(cells + 1, cells + 1)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+    faces = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+    colors = _ground_colors(vertices[:, :2], base, rng)
+    for patch in ground.get("paths", []):
+        poly = np.asarray(patch["polygon"], dtype=float)
+        inside = points_in_polygon(vertices[:, :2], poly)
+        colors[inside] = _ground_colors(vertices[inside, :2], patch.get("material", "dirt"), rng)
+    mesh = trimesh.Trimesh(vertices, faces, process=False)
+    rgba = np.concatenate([np.clip(np.round(colors * 255), 0, 255), np.full((len(colors), 1), 255)], 1)
+    mesh.visual = trimesh.visual.ColorVisuals(mesh, vertex_colors=rgba.astype(np.uint8))
+    parts = [MeshPart(mesh, "ground", "ground")]
+    for patch in ground.get("paths", []):
+        poly = np.asarray(patch["polygon"], dtype=float)
+        patch_mesh = _polygon_mesh(poly, 0.01)
+        if patch_mesh is not None:
+            rgb = _ground_colors(np.asarray(patch_mesh.vertices)[:, :2], patch.get("material", "dirt"), rng)
+            color_mesh(patch_mesh, (0, 0, 0))
+            patch_mesh.visual.vertex_colors = np.concatenate(
+                [np.clip(np.round(rgb * 255), 0, 255), np.full((len(rgb), 1), 255)], 1).astype(np.uint8)
+            parts.append(MeshPart(patch_mesh, "ground", "ground"))
+    return parts
+
+
+def _ground_colors(xy: np.ndarray, material: str, rng: np.random.Generator) -> np.ndarray:
+    """(N, 3) sRGB ground colours: the material's base with smooth low-frequency variation."""
+    base = np.asarray(GROUND_COLORS.get(material, GROUND_COLORS["grass"]), dtype=float)
+    phase = rng.uniform(0, 2 * np.pi, size=4)
+    wave = (np.sin(xy[:, 0] * 0.21 + phase[0]) * np.cos(xy[:, 1] * 0.17 + phase[1])
+            + 0.5 * np.sin(xy[:, 0] * 0.57 + xy[:, 1] * 0.43 + phase[2]))
+    jitter = rng.normal(0, 0.06, size=(len(xy), 1))
+    return np.clip(base[None, :] * (1.0 + 0.22 * wave[:, None] + jitter), 0, 1)
+
+
+def _polygon_mesh(poly: np.ndarray, z: float) -> trimesh.Trimesh | None:
+    """Fan-triangulate a simple polygon (ear clipping) at height ``z``."""
+    poly = np.asarray(poly, dtype=float)
+    if len(poly) < 3:
+        return None
+    x, y = poly.T
+    if np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)) < 0:
+        poly = poly[::-1]
+    index = list(range(len(poly)))
+    tris = []
+    guard = 0
+    while len(index) > 3 and guard < 10000:
+        guard += 1
+        for k in range(len(index)):
+            i0, i1, i2 = index[k - 1], index[k], index[(k + 1) % len(index)]
+            a, b, c = poly[i0], poly[i1], poly[i2]
+            if (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) <= 1e-12:
+                continue
+            others = [poly[j] for j in index if j not in (i0, i1, i2)]
+            if others and points_in_polygon(np.array(others), np.array([a, b, c])).any():
+                continue
+            tris.append((i0, i1, i2))
+            index.pop(k)
+            break
+        else:
+            break
+    if len(index) == 3:
+        tris.append(tuple(index))
+    vertices = np.concatenate([poly, np.full((len(poly), 1), z)], axis=1)
+    return trimesh.Trimesh(vertices, np.asarray(tris, dtype=np.int64), process=False)
+
+
+@dataclass
+class PersonGeometry:
+    """One posed person as a single mesh (what a backend turns into one object).
+
+    Attributes
+    ----------
+    id : int
+        Instance id.
+    vertices : (V, 3) float64
+        World metres.  Topology (faces, colours, materials) depends only on the
+        appearance, so animating a person only rewrites this array.
+    faces : (F, 3) int64
+    colors : (V, 4) uint8
+        sRGB vertex colours.
+    face_materials : (F,) int64
+        Index into ``materials``.
+    materials : list[str]
+        Material names of this mesh.
+    joints : dict[str, (3,) ndarray]
+        World joint positions.
+    """
+
+    id: int
+    vertices: np.ndarray
+    faces: np.ndarray
+    colors: np.ndarray
+    face_materials: np.ndarray
+    materials: list[str]
+    joints: dict[str, np.ndarray]
+
+    @property
+    def mesh(self) -> trimesh.Trimesh:
+        mesh = trimesh.Trimesh(self.vertices, self.faces, process=False)
+        mesh.visual = trimesh.visual.ColorVisuals(mesh, vertex_colors=self.colors)
+        return mesh
+
+
+def person_geometry(person: Person, state: PersonState) -> PersonGeometry:
+    """Posed world-space mesh of ``person`` in ``state``."""
+    local = humans.build_person(person.appearance, state.pose)
+    world = humans.person_to_world(local, state.position, state.heading)
+    materials: list[str] = []
+    face_materials = []
+    for part in world.parts:
+        if part.material not in materials:
+            materials.append(part.material)
+        face_materials.append(np.full(len(part.mesh.faces), materials.index(part.material), dtype=np.int64))
+    merged = concatenate([p.mesh for p in world.parts])
+    return PersonGeometry(person.id, np.asarray(merged.vertices), np.asarray(merged.faces),
+                          np.asarray(merged.visual.vertex_colors, dtype=np.uint8),
+                          np.concatenate(face_materials), materials, world.joints)

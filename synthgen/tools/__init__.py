@@ -1,0 +1,1 @@
+"""Tools over finished datasets: inspection, previews, colour maps and exports."""

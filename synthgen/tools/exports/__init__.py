@@ -1,0 +1,165 @@
+"""``synthgen export FORMAT DIR --out OUTDIR``: convert a dataset to other layouts.
+
+Exporters are registered by name in :data:`EXPORTERS` and imported only when
+chosen (``coco`` needs pycocotools, ``webdataset`` the webdataset package).
+Each exporter module has ``export(ds, out, options) -> ExportResult``; this
+package holds the shared plumbing: output-folder checks, frame iteration with a
+progress bar (releasing each frame's arrays), atomic file writes and image
+placement (copy / symlink / hardlink), all through :mod:`synthgen.dataset.format`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterator
+
+from synthgen.dataset import format as fmt
+from synthgen.dataset import Dataset, Frame, open_dataset
+
+
+class ExportError(Exception):
+    """The export cannot run (bad output folder, missing package, unsupported data)."""
+
+
+@dataclass(frozen=True)
+class Exporter:
+    """A registered export format: module (imported lazily), one-line help, extra packages."""
+
+    name: str
+    module: str
+    help: str
+    requires: tuple[str, ...] = ()
+
+
+EXPORTERS: dict[str, Exporter] = {e.name: e for e in (
+    Exporter("coco", "synthgen.tools.exports.coco", "COCO instances JSON with RLE masks (and keypoints)",
+             ("pycocotools",)),
+    Exporter("kitti-depth", "synthgen.tools.exports.kitti", "KITTI depth-completion style uint16 depth PNGs"),
+    Exporter("webdataset", "synthgen.tools.exports.webdataset", "WebDataset tar shards of all passes",
+             ("webdataset",)),
+    Exporter("mot", "synthgen.tools.exports.mot", "MOTChallenge gt.txt + seqinfo.ini per sequence"),
+)}
+
+
+@dataclass(frozen=True)
+class ExportOptions:
+    """Options shared by the exporters (each uses the ones it needs)."""
+
+    images: str = "copy"        # coco, kitti-depth, mot: copy | symlink | hardlink
+    shard_size: int = 1000      # webdataset: samples per shard
+    progress: bool = False
+
+
+@dataclass
+class ExportResult:
+    """What an export wrote."""
+
+    format: str
+    out: Path
+    frames: int
+    details: dict[str, Any] = field(default_factory=dict)
+
+    def __str__(self) -> str:
+        extra = ", ".join(f"{k} {v}" for k, v in self.details.items())
+        return f"exported {self.frames} frames as {self.format} -> {self.out}" + (f" ({extra})" if extra else "")
+
+
+def export(name: str, dataset: str | os.PathLike, out: str | os.PathLike, *, images: str = "copy",
+           shard_size: int = 1000, overwrite: bool = False, progress: bool = False) -> ExportResult:
+    """Export the dataset at ``dataset`` as format ``name`` into ``out``.
+
+    ``out`` must not exist or be empty (``overwrite=True`` writes into it anyway), and
+    may not be the dataset folder or contain it.
+
+    Raises
+    ------
+    ExportError
+        Unknown format, bad ``out``, missing package, empty dataset.
+    synthgen.dataset.format.FormatError
+        A dataset file is missing or corrupt (run ``synthgen verify``).
+    """
+    if name not in EXPORTERS:
+        raise ExportError(f"unknown export format {name!r}; known: {', '.join(sorted(EXPORTERS))}")
+    if images not in ("copy", "symlink", "hardlink"):
+        raise ExportError(f"images={images!r}: expected copy, symlink or hardlink")
+    if shard_size < 1:
+        raise ExportError(f"shard_size {shard_size}: must be >= 1")
+    exporter = EXPORTERS[name]
+    try:
+        module = importlib.import_module(exporter.module)
+    except ImportError as exc:
+        raise ExportError(f"export {name} needs {', '.join(exporter.requires) or 'a missing package'} ({exc}); "
+                          f"pip install {' '.join(exporter.requires)}") from None
+    ds = open_dataset(dataset)
+    if len(ds) == 0:
+        raise ExportError(f"{ds.root}: the manifest lists no completed frames")
+    out_path = prepare_output(out, ds.root, overwrite)
+    return module.export(ds, out_path, ExportOptions(images=images, shard_size=shard_size, progress=progress))
+
+
+# --------------------------------------------------------------------------- plumbing
+
+def prepare_output(out: str | os.PathLike, dataset_root: str | os.PathLike, overwrite: bool = False) -> Path:
+    """Check and create the output folder; returns it (absolute)."""
+    out = Path(out).absolute()
+    root = Path(dataset_root).absolute()
+    if out == root or root.is_relative_to(out):
+        raise ExportError(f"--out {out}: is (or contains) the dataset folder {root}")
+    if out.exists():
+        if not out.is_dir():
+            raise ExportError(f"--out {out}: exists and is not a directory")
+        if any(out.iterdir()) and not overwrite:
+            raise ExportError(f"--out {out}: not empty (use --overwrite to write into it)")
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def iter_frames(ds: Dataset, progress: bool = False, desc: str = "exporting") -> Iterator[Frame]:
+    """The dataset's frames in (sequence, frame) order with a progress bar; each frame's
+    cached arrays are released once the caller is done with it (memory stays flat)."""
+    from tqdm import tqdm
+
+    frames = ds.frames()
+    with tqdm(total=len(frames), unit="frame", desc=desc, disable=not progress, dynamic_ncols=True) as bar:
+        for frame in frames:
+            try:
+                yield frame
+            finally:
+                frame.release()
+            bar.update(1)
+
+
+def place_file(src: str | os.PathLike, dst: str | os.PathLike, mode: str = "copy") -> None:
+    """Put ``src`` at ``dst`` by ``copy``, relative ``symlink`` or ``hardlink``, atomically
+    (replacing what is there)."""
+    src, dst = Path(src).absolute(), Path(dst)
+    if not src.is_file():
+        raise fmt.FormatError(f"{src}: missing")
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    if mode == "copy":
+        fmt.atomic_write(dst, lambda tmp: shutil.copyfile(src, tmp))
+        return
+    tmp = dst.parent / f".{dst.name}.{os.getpid()}.tmplink"
+    if tmp.exists() or tmp.is_symlink():
+        tmp.unlink()
+    try:
+        if mode == "symlink":
+            os.symlink(os.path.relpath(src, dst.parent.absolute()), tmp)
+        elif mode == "hardlink":
+            os.link(src, tmp)
+        else:
+            raise ExportError(f"unknown image mode {mode!r}")
+        os.replace(tmp, dst)
+    except OSError as exc:
+        if tmp.is_symlink() or tmp.exists():
+            tmp.unlink()
+        raise ExportError(f"cannot {mode} {src} -> {dst}: {exc}") from None
+
+
+def frame_stem(frame: Frame) -> str:
+    """``SSSS_FFFFFF``: a flat, unique file stem / sample key for a frame."""
+    return f"{frame.sequence:04d}_{frame.index:06d}"
