@@ -92,7 +92,8 @@ def main(argv=None) -> int:
 
     from synthgen.backends import RenderSettings, get_backend
     from synthgen.scene.presets import load_preset
-    from synthgen.scene.model import person_geometry, sample_scene, sequence_seed
+    from synthgen.scene.model import person_geometry
+    from synthgen.scene.sampling import sample_scene, sequence_seed
 
     n_geom = 4
     t0 = time.perf_counter()

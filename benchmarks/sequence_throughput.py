@@ -35,11 +35,12 @@ from common import rss_mb  # noqa: E402
 
 from synthgen.backends import RenderSettings, get_backend  # noqa: E402
 from synthgen.scene.presets import load_preset  # noqa: E402
-from synthgen.scene.model import person_geometry, sample_scene  # noqa: E402
+from synthgen.scene.model import person_geometry  # noqa: E402
+from synthgen.scene.sampling import sample_scene  # noqa: E402
 
 
 def synthgen_sequence(scene, settings, frames: int, out: Path) -> list[float]:
-    from synthgen.render.pipeline import write_frame
+    from synthgen.render.job import write_frame
 
     backend = get_backend("cycles")(settings)
     times = []

@@ -10,7 +10,8 @@ import argparse
 import sys
 from typing import Callable, Sequence
 
-from synthgen.render.config import ConfigError, RenderConfig, parse_resolution
+from synthgen.errors import DataError, SynthgenError, UsageError
+from synthgen.render.config import RenderConfig, parse_resolution
 from synthgen.core.timeofday import Site
 
 
@@ -56,12 +57,6 @@ def _add_render(sub) -> None:
 
 
 def _run_render(args: argparse.Namespace) -> int:
-    import datetime as dt
-
-    try:
-        dt.date.fromisoformat(args.date)
-    except ValueError:
-        raise ConfigError(f"--date {args.date!r}: expected YYYY-MM-DD") from None
     config = RenderConfig(
         crowd=args.crowd, hours=args.hours, scene=args.scene, sequences=args.sequences, frames=args.frames,
         fps=args.fps, resolution=parse_resolution(args.resolution), samples=args.samples, seed=args.seed,
@@ -69,21 +64,11 @@ def _run_render(args: argparse.Namespace) -> int:
         backend="cycles+raster" if args.backend == "cycles" and args.ground_truth == "raster" else args.backend,
         site=Site(args.latitude, args.longitude, args.date, args.timezone),
         overwrite=args.overwrite, resume=args.resume, workers=args.workers, ray=args.ray)
-    _check_timezone(args.timezone)
     from synthgen.render.pipeline import render_dataset
 
     summary = render_dataset(config, progress=not args.quiet)
     print(summary)
     return 0
-
-
-def _check_timezone(name: str) -> None:
-    from zoneinfo import ZoneInfo, ZoneInfoNotFoundError
-
-    try:
-        ZoneInfo(name)
-    except (ZoneInfoNotFoundError, ValueError):
-        raise ConfigError(f"--timezone {name!r}: unknown IANA timezone") from None
 
 
 def _add_verify(sub) -> None:
@@ -98,15 +83,11 @@ def _add_verify(sub) -> None:
 
 
 def _run_verify(args: argparse.Namespace) -> int:
-    from synthgen.dataset.format import FormatError
     from synthgen.dataset.verify import repair, verify_dataset
 
     if args.workers is not None and args.workers < 1:
-        raise ConfigError(f"--workers {args.workers}: must be >= 1")
-    try:
-        report = verify_dataset(args.dir, workers=args.workers, progress=not args.quiet)
-    except FormatError as exc:
-        raise ConfigError(f"{exc}") from None
+        raise UsageError(f"--workers {args.workers}: must be >= 1")
+    report = verify_dataset(args.dir, workers=args.workers, progress=not args.quiet)
     print(report.format())
     if args.repair:
         dropped = repair(report)
@@ -133,18 +114,17 @@ def _add_inspect(sub) -> None:
 
 
 def _run_inspect(args: argparse.Namespace) -> int:
-    from synthgen.dataset.format import FormatError
     from synthgen.tools.inspect import inspect_dataset
 
     if args.samples < 1:
-        raise ConfigError(f"--samples {args.samples}: must be >= 1")
+        raise UsageError(f"--samples {args.samples}: must be >= 1")
     if args.max_frames is not None and args.max_frames < 1:
-        raise ConfigError(f"--max-frames {args.max_frames}: must be >= 1")
+        raise UsageError(f"--max-frames {args.max_frames}: must be >= 1")
     try:
         result = inspect_dataset(args.dir, out=args.out, samples=args.samples, max_frames=args.max_frames,
                                  progress=not args.quiet)
-    except FormatError as exc:
-        raise ConfigError(f"{exc} (run: synthgen verify {args.dir})") from None
+    except DataError as exc:
+        raise DataError(f"{exc} (run: synthgen verify {args.dir})") from None
     print(result.table())
     for path in result.files:
         print(f"wrote {path}")
@@ -169,18 +149,15 @@ def _add_export(sub) -> None:
 
 
 def _run_export(args: argparse.Namespace) -> int:
-    from synthgen.tools.exports import ExportError, export
-    from synthgen.dataset.format import FormatError
+    from synthgen.tools.exports import export
 
     if args.shard_size < 1:
-        raise ConfigError(f"--shard-size {args.shard_size}: must be >= 1")
+        raise UsageError(f"--shard-size {args.shard_size}: must be >= 1")
     try:
         result = export(args.format, args.dir, args.out, images=args.images, shard_size=args.shard_size,
                         overwrite=args.overwrite, progress=not args.quiet)
-    except ExportError as exc:
-        raise ConfigError(str(exc)) from None
-    except FormatError as exc:
-        raise ConfigError(f"{exc} (run: synthgen verify {args.dir})") from None
+    except DataError as exc:
+        raise DataError(f"{exc} (run: synthgen verify {args.dir})") from None
     print(result)
     return 0
 
@@ -203,14 +180,10 @@ def _add_preview(sub) -> None:
 
 
 def _run_preview(args: argparse.Namespace) -> int:
-    from synthgen.dataset.format import FormatError
-    from synthgen.tools.preview import PreviewError, write_preview
+    from synthgen.tools.preview import write_preview
 
     out = args.out or f"{args.dir}/preview_{args.sequence:04d}.gif"
-    try:
-        path = write_preview(args.dir, out, args.sequence, args.fps, args.max_frames)
-    except (FormatError, PreviewError) as exc:
-        raise ConfigError(str(exc)) from None
+    path = write_preview(args.dir, out, args.sequence, args.fps, args.max_frames)
     print(f"wrote {path}")
     return 0
 
@@ -245,7 +218,7 @@ def _dispatch_lazy(args: argparse.Namespace, argv: Sequence[str]) -> int:
     try:
         module = importlib.import_module(module_name)
     except ImportError as exc:
-        raise ConfigError(f"'synthgen {name}' needs the training extras ({exc}); "
+        raise UsageError(f"'synthgen {name}' needs the training extras ({exc}); "
                           f"install them with: pip install -e .[train]") from None
     parser = _Parser(prog=f"synthgen {name}", description=help_text)
     getattr(module, add)(parser)
@@ -266,9 +239,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if unknown:
             parser.error(f"unrecognized arguments: {' '.join(unknown)}")
         return int(args.func(args) or 0)
-    except ConfigError as exc:
+    except SynthgenError as exc:
         print(f"synthgen {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return exc.exit_code
     except KeyboardInterrupt:
         print("interrupted; completed frames are in the manifest (use --resume)", file=sys.stderr)
         return 130

@@ -114,17 +114,8 @@ def write_frame(root: str | os.PathLike, sequence: int, frame: int, depth: np.nd
         "sun": {"elevation": 30.0, "azimuth": 180.0}, "seed": sequence, "scene": "fake",
         "people": entries,
     }
-    fmt.write_png(fmt.pass_path(root, sequence, frame, "rgb"), np.asarray(rgb, np.uint8))
-    fmt.write_depth_exr(fmt.pass_path(root, sequence, frame, "depth"), depth)
-    fmt.write_png(fmt.pass_path(root, sequence, frame, "instance"), instance)
-    fmt.write_png(fmt.pass_path(root, sequence, frame, "semantic"), np.asarray(semantic, np.uint8))
-    fmt.write_png(fmt.pass_path(root, sequence, frame, "sky"), fmt.sky_mask(depth))
-    fmt.write_png(fmt.pass_path(root, sequence, frame, "roi"), fmt.roi_mask(depth, roi_max_depth))
-    fmt.write_json(fmt.pass_path(root, sequence, frame, "meta"), meta)
-    if manifest:
-        fmt.append_manifest(root, {"sequence": sequence, "frame": frame, "time_of_day": round(time_of_day, 4),
-                                   "period": period, "people": len(entries),
-                                   "visible_people": sum(1 for e in entries if e["bbox"] is not None)})
+    fmt.write_frame_files(root, sequence, frame, rgb=rgb, depth=depth, instance=instance, semantic=semantic,
+                          meta=meta, roi_max_depth=roi_max_depth, manifest=manifest)
     return meta
 
 

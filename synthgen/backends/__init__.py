@@ -26,6 +26,8 @@ from typing import Protocol
 
 import numpy as np
 
+from synthgen.errors import UsageError
+
 #: name -> "module:class"; modules are imported only when the backend is chosen.
 BACKENDS: dict[str, str] = {
     "cycles": "synthgen.backends.cycles:CyclesBackend",
@@ -78,7 +80,7 @@ class Backend(Protocol):
         """Free everything the backend holds."""
 
 
-class BackendError(RuntimeError):
+class BackendError(UsageError):
     """The backend is unknown or its dependencies are missing."""
 
 

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from synthgen.core.polygons import sample_in_polygon
+
 
 @dataclass
 class Camera:
@@ -175,8 +177,6 @@ def sample_handheld_camera(width: int, height: int, ranges: dict, rng: np.random
         looked towards), ``height_m``, ``pitch_deg`` (downward positive),
         ``hfov_deg``, ``roll_deg`` ([lo, hi] each).
     """
-    from synthgen.scene.presets import sample_in_polygon
-
     def draw(key: str, default: tuple[float, float]) -> float:
         lo, hi = ranges.get(key, default)
         return float(rng.uniform(lo, hi))

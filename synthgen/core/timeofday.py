@@ -11,6 +11,8 @@ import re
 from dataclasses import dataclass
 from zoneinfo import ZoneInfo
 
+from synthgen.errors import UsageError
+
 import numpy as np
 
 #: Named ranges of local hours (sampled uniformly per sequence).  For the
@@ -23,7 +25,7 @@ NAMED_HOURS: dict[str, tuple[float, float]] = {
 }
 
 
-class HoursError(ValueError):
+class HoursError(UsageError):
     """``--hours`` did not parse."""
 
 

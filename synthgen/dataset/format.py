@@ -33,6 +33,7 @@ import numpy as np
 
 from synthgen._version import __version__
 from synthgen.core.labels import CLASS_NAMES
+from synthgen.errors import DataError, OutputError
 
 FORMAT_VERSION = "1.0"
 
@@ -49,11 +50,12 @@ PASSES: dict[str, tuple[str, str, str, str]] = {
 DATASET_FILE = "dataset.json"
 MANIFEST_FILE = "manifest.jsonl"
 SCENE_FILE = "scene.json"
+LOCK_FILE = ".synthgen.lock"   # held (flock) by the one process writing the dataset; holds its pid
 UNITS = {"depth": "metres", "position": "metres", "K": "pixels", "time_of_day": "hours (local)",
          "sun": "degrees", "velocity": "metres/second"}
 
 
-class FormatError(Exception):
+class FormatError(DataError):
     """A dataset file is missing, corrupt or violates the format; the message names the file."""
 
 
@@ -97,16 +99,22 @@ def atomic_write(path: str | os.PathLike, write: Any, suffix: str | None = None)
     """
     path = Path(path)
     suffix = path.suffix if suffix is None else suffix
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{suffix}", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{suffix}", dir=path.parent)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot write ({exc.strerror or exc})") from exc
     os.close(fd)
     try:
         write(tmp)
         os.chmod(tmp, _FILE_MODE)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        # OpenEXR reports a full disk as RuntimeError, the rest as OSError
+        if isinstance(exc, (OSError, RuntimeError)) and not isinstance(exc, OutputError):
+            raise OutputError(f"{path}: cannot write ({getattr(exc, 'strerror', None) or exc})") from exc
         raise
 
 
@@ -251,6 +259,44 @@ def roi_mask(depth: np.ndarray, roi_max_depth: float) -> np.ndarray:
         return np.where(np.isfinite(depth) & (depth <= roi_max_depth), 255, 0).astype(np.uint8)
 
 
+# --------------------------------------------------------------------------- one frame
+
+def write_frame_files(root: str | os.PathLike, sequence: int, frame: int, *, rgb: np.ndarray, depth: np.ndarray,
+                      instance: np.ndarray, semantic: np.ndarray, meta: dict[str, Any], roi_max_depth: float,
+                      manifest: bool = True) -> None:
+    """Write every pass of one frame atomically, then (``manifest``) append it to the manifest.
+
+    Parameters
+    ----------
+    rgb : (H, W, 3) uint8
+    depth : (H, W) float32
+        Planar camera-z in metres, +inf for sky.
+    instance : (H, W) uint16
+        Person instance ids (see :data:`PASSES`); 0 = no person.
+    semantic : (H, W) uint8
+        Class id (``class_map`` in ``dataset.json``).
+    meta : dict
+        The frame's metadata; its ``people`` give the manifest's counts.
+    roi_max_depth : float
+        Metres; the ROI pass marks finite depth at or below it.
+
+    The sky and ROI passes are derived from ``depth`` here, so they always agree with it.
+    The manifest line comes last: a frame listed there is complete.
+    """
+    write_png(pass_path(root, sequence, frame, "rgb"), np.asarray(rgb, np.uint8))
+    write_depth_exr(pass_path(root, sequence, frame, "depth"), depth)
+    write_png(pass_path(root, sequence, frame, "instance"), np.asarray(instance).astype(np.uint16))
+    write_png(pass_path(root, sequence, frame, "semantic"), np.asarray(semantic).astype(np.uint8))
+    write_png(pass_path(root, sequence, frame, "sky"), sky_mask(depth))
+    write_png(pass_path(root, sequence, frame, "roi"), roi_mask(depth, roi_max_depth))
+    write_json(pass_path(root, sequence, frame, "meta"), meta)
+    if manifest:
+        people = meta.get("people", [])
+        append_manifest(root, {"sequence": sequence, "frame": frame, "time_of_day": round(meta["time_of_day"], 4),
+                               "period": meta["period"], "people": len(people),
+                               "visible_people": sum(1 for p in people if p.get("bbox") is not None)})
+
+
 # --------------------------------------------------------------------------- dataset.json and manifest
 
 def dataset_header(config: dict[str, Any], roi_max_depth: float) -> dict[str, Any]:
@@ -290,15 +336,19 @@ def append_manifest(root: str | os.PathLike, entry: dict[str, Any]) -> None:
 
     line = json.dumps(entry, separators=(",", ":"), default=_json_default) + "\n"
     path = Path(root) / MANIFEST_FILE
-    with open(path, "a") as f:
-        # parallel workers append to one manifest: lock so lines never interleave
-        fcntl.flock(f.fileno(), fcntl.LOCK_EX)
-        try:
-            f.write(line)
-            f.flush()
-            os.fsync(f.fileno())
-        finally:
-            fcntl.flock(f.fileno(), fcntl.LOCK_UN)
+    try:
+        with open(path, "a") as f:
+            # parallel workers append to one manifest: lock so lines never interleave
+            fcntl.flock(f.fileno(), fcntl.LOCK_EX)
+            try:
+                f.write(line)
+                f.flush()
+                os.fsync(f.fileno())
+            finally:
+                fcntl.flock(f.fileno(), fcntl.LOCK_UN)
+    except OSError as exc:
+        # a torn line is ignored by read_manifest, so the frame simply counts as not done
+        raise OutputError(f"{path}: cannot append ({exc.strerror or exc})") from exc
 
 
 def read_manifest(root: str | os.PathLike) -> list[dict[str, Any]]:

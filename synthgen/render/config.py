@@ -1,26 +1,27 @@
 """The render configuration: one flat, validated dataclass.
 
 Every field is documented; :meth:`RenderConfig.validate` turns bad input
-into a one-line :class:`ConfigError` before anything is rendered or written.
+into a one-line :class:`~synthgen.errors.UsageError` before anything is
+rendered or written.  It checks everything the command line checks, so
+library callers get the same protection.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import datetime as dt
 import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from synthgen.core.timeofday import HoursError, Site, parse_hours
+from synthgen.core.timeofday import Site, parse_hours
+from synthgen.errors import UsageError
 
 MAX_CROWD = 5000
 MAX_PIXELS = 4096 * 4096
-
-
-class ConfigError(ValueError):
-    """Invalid user input; the message is a single line suitable for ``error: ...``."""
+MAX_SEED = 2**63 - 1   # numpy's SeedSequence takes any non-negative int; JSON and MOT tools need int64
 
 
 @dataclass
@@ -89,36 +90,34 @@ class RenderConfig:
 
     def hour_range(self) -> tuple[float, float]:
         """Parsed ``hours``."""
-        try:
-            return parse_hours(self.hours)
-        except HoursError as exc:
-            raise ConfigError(str(exc)) from None
+        return parse_hours(self.hours)
 
     def validate(self) -> None:
-        """Raise :class:`ConfigError` for the first invalid field (writes nothing)."""
+        """Raise :class:`UsageError` for the first invalid field (writes nothing)."""
         if self.crowd is not None and not (0 <= int(self.crowd) <= MAX_CROWD):
-            raise ConfigError(f"--crowd {self.crowd}: must be between 0 and {MAX_CROWD}")
+            raise UsageError(f"--crowd {self.crowd}: must be between 0 and {MAX_CROWD}")
         self.hour_range()
         w, h = self.resolution
         if w <= 0 or h <= 0:
-            raise ConfigError(f"--resolution {w}x{h}: width and height must be positive")
+            raise UsageError(f"--resolution {w}x{h}: width and height must be positive")
         if w * h > MAX_PIXELS:
-            raise ConfigError(f"--resolution {w}x{h}: larger than 4096x4096")
+            raise UsageError(f"--resolution {w}x{h}: larger than 4096x4096")
         for name in ("sequences", "frames", "samples"):
             if getattr(self, name) < 1:
-                raise ConfigError(f"--{name} {getattr(self, name)}: must be at least 1")
+                raise UsageError(f"--{name} {getattr(self, name)}: must be at least 1")
         if self.sequences > 100000 or self.frames > 100000:
-            raise ConfigError("--sequences and --frames must be at most 100000")
+            raise UsageError("--sequences and --frames must be at most 100000")
         if not self.fps > 0:
-            raise ConfigError(f"--fps {self.fps}: must be positive")
+            raise UsageError(f"--fps {self.fps}: must be positive")
         if not self.roi_max_depth > 0:
-            raise ConfigError(f"--roi-max-depth {self.roi_max_depth}: must be positive")
+            raise UsageError(f"--roi-max-depth {self.roi_max_depth}: must be positive")
         if not 1 <= self.workers <= 256:
-            raise ConfigError(f"--workers {self.workers}: must be between 1 and 256")
+            raise UsageError(f"--workers {self.workers}: must be between 1 and 256")
         if self.overwrite and self.resume:
-            raise ConfigError("--overwrite and --resume exclude each other")
-        if not -90 <= self.site.latitude <= 90 or not -180 <= self.site.longitude <= 180:
-            raise ConfigError("latitude must lie in -90..90 and longitude in -180..180")
+            raise UsageError("--overwrite and --resume exclude each other")
+        if not 0 <= int(self.seed) <= MAX_SEED:
+            raise UsageError(f"--seed {self.seed}: must be between 0 and 2^63-1")
+        check_site(self.site)
         check_output_dir(self.out)
 
     def to_dict(self) -> dict[str, Any]:
@@ -131,25 +130,43 @@ class RenderConfig:
 
 
 def parse_resolution(text: str) -> tuple[int, int]:
-    """``"320x240"`` -> (320, 240); raises :class:`ConfigError`."""
+    """``"320x240"`` -> (320, 240); raises :class:`UsageError`."""
     match = re.fullmatch(r"\s*(-?\d+)\s*[xX]\s*(-?\d+)\s*", str(text))
     if not match:
-        raise ConfigError(f"--resolution {text!r}: expected WIDTHxHEIGHT, e.g. 320x240")
+        raise UsageError(f"--resolution {text!r}: expected WIDTHxHEIGHT, e.g. 320x240")
     w, h = int(match.group(1)), int(match.group(2))
     if w <= 0 or h <= 0:
-        raise ConfigError(f"--resolution {text}: width and height must be positive")
+        raise UsageError(f"--resolution {text}: width and height must be positive")
     return w, h
+
+
+def check_site(site: Site) -> None:
+    """Refuse a latitude, longitude, date or timezone the sun model cannot use."""
+    if not -90 <= site.latitude <= 90:
+        raise UsageError(f"--latitude {site.latitude}: must lie in -90..90")
+    if not -180 <= site.longitude <= 180:
+        raise UsageError(f"--longitude {site.longitude}: must lie in -180..180")
+    try:
+        dt.date.fromisoformat(str(site.date))
+    except ValueError:
+        raise UsageError(f"--date {site.date!r}: expected YYYY-MM-DD") from None
+    from zoneinfo import ZoneInfo, ZoneInfoNotFoundError
+
+    try:
+        ZoneInfo(str(site.timezone))
+    except (ZoneInfoNotFoundError, ValueError):
+        raise UsageError(f"--timezone {site.timezone!r}: unknown IANA timezone") from None
 
 
 def check_output_dir(out: str | os.PathLike) -> None:
     """Refuse an output path that is a file or cannot be created/written."""
     path = Path(out)
     if path.exists() and not path.is_dir():
-        raise ConfigError(f"--out {out}: exists and is not a directory")
+        raise UsageError(f"--out {out}: exists and is not a directory")
     probe = path
     while not probe.exists():
         probe = probe.parent
     if not probe.is_dir():
-        raise ConfigError(f"--out {out}: {probe} is not a directory")
+        raise UsageError(f"--out {out}: {probe} is not a directory")
     if not os.access(probe, os.W_OK | os.X_OK):
-        raise ConfigError(f"--out {out}: {probe} is not writable")
+        raise UsageError(f"--out {out}: {probe} is not writable")

@@ -3,11 +3,19 @@
 Order of work, so that bad input never writes anything and a crash never
 corrupts what was written:
 
-1. validate the config and the preset, and check the output folder;
-2. write ``dataset.json``;
-3. per sequence: sample the scene, save ``scene.json``, build it in the
-   backend once, then per frame render, write every pass atomically and only
-   then append the frame to ``manifest.jsonl``.
+1. validate the config and the preset, check the output folder, and sample
+   the first scene (a crowd that cannot fit fails here);
+2. take the dataset's writer lock (a second writer gets :class:`BusyError`),
+   and re-check the folder under it;
+3. write ``dataset.json``;
+4. hand the sequences to an executor (:mod:`.local`, :mod:`.processes` or
+   :mod:`.ray_cluster`): per sequence, save ``scene.json``, build the scene in
+   the backend once, then per frame render, write every pass atomically and
+   only then append the frame to ``manifest.jsonl``.
+
+A write that fails (full disk, folder made unwritable) stops the run with an
+:class:`OutputError` saying how many frames are complete and that ``--resume``
+continues; what was complete stays valid.
 """
 
 from __future__ import annotations
@@ -19,11 +27,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-import numpy as np
-
 from synthgen.dataset import format as fmt
-from synthgen.render.annotate import frame_metadata, people_annotations
-from synthgen.render.config import ConfigError, RenderConfig
+from synthgen.dataset.lock import DatasetLock
+from synthgen.errors import OutputError, UsageError
+from synthgen.render.config import RenderConfig
+from synthgen.render.job import RenderJob
 from synthgen.scene.presets import load_preset
 
 
@@ -58,28 +66,29 @@ class RenderSummary:
 def prepare_output(config: RenderConfig, header: dict) -> set[str]:
     """Check ``config.out`` against an existing dataset; return the frame keys already done.
 
-    Raises :class:`ConfigError` (writing nothing) when the folder holds a
+    Raises :class:`UsageError` (writing nothing) when the folder holds a
     different dataset, or unrelated files, and neither ``--overwrite`` nor
     ``--resume`` allows it.
     """
     out = Path(config.out)
     existing = out / fmt.DATASET_FILE
-    if not out.exists() or not any(out.iterdir()):
+    # a killed run may leave its (released) lock file and nothing else
+    if not out.exists() or not any(p.name != fmt.LOCK_FILE for p in out.iterdir()):
         return set()
     if config.overwrite:
         return set()
     if not existing.exists():
-        raise ConfigError(f"--out {out}: folder is not empty and holds no synthgen dataset "
-                          f"(use --overwrite to write into it anyway)")
+        raise UsageError(f"--out {out}: folder is not empty and holds no synthgen dataset "
+                         f"(use --overwrite to write into it anyway)")
     try:
         old = fmt.read_header(out)
     except fmt.FormatError as exc:
-        raise ConfigError(f"--out {out}: {exc} (use --overwrite to replace it)") from None
+        raise UsageError(f"--out {out}: {exc} (use --overwrite to replace it)") from None
     if old.get("config") != header["config"] or old.get("format_version") != header["format_version"]:
         if config.resume:
-            raise ConfigError(f"--out {out}: holds a dataset rendered with different settings; "
-                              f"--resume needs the same settings (use --overwrite to replace it)")
-        raise ConfigError(f"--out {out}: already holds a different dataset (use --overwrite or another --out)")
+            raise UsageError(f"--out {out}: holds a dataset rendered with different settings; "
+                             f"--resume needs the same settings (use --overwrite to replace it)")
+        raise UsageError(f"--out {out}: already holds a different dataset (use --overwrite or another --out)")
     return {fmt.frame_key(s, f) for s, f in fmt.iter_frame_keys(out)}
 
 
@@ -88,77 +97,6 @@ def _clear_dataset(out: Path) -> None:
     shutil.rmtree(out / "sequences", ignore_errors=True)
     for name in (fmt.MANIFEST_FILE, fmt.DATASET_FILE):
         (out / name).unlink(missing_ok=True)
-
-
-@dataclass
-class _Job:
-    """Everything a worker needs to render sequences of one dataset (picklable)."""
-
-    out: Path
-    config: RenderConfig
-    preset: dict
-    crowd: int
-    hours: tuple[float, float]
-    done: frozenset[str]
-
-    def scene(self, seq: int):
-        from synthgen.scene.crowd import PlacementError
-        from synthgen.scene.model import sample_scene, sequence_seed
-
-        width, height = self.config.resolution
-        try:
-            return sample_scene(self.preset, seed=sequence_seed(self.config.seed, seq), crowd=self.crowd,
-                                hours=self.hours, width=width, height=height, frames=self.config.frames,
-                                fps=self.config.fps, site=self.config.site)
-        except PlacementError as exc:
-            raise ConfigError(f"--crowd {self.crowd}: {exc} in preset {self.preset['name']}") from None
-
-    def refreshed(self) -> "_Job":
-        """This job with ``done`` re-read from the manifest (what other workers finished since)."""
-        from dataclasses import replace
-
-        return replace(self, done=frozenset(fmt.frame_key(s, f) for s, f in fmt.iter_frame_keys(self.out)))
-
-    def todo(self, seq: int) -> list[int]:
-        return [f for f in range(self.config.frames) if fmt.frame_key(seq, f) not in self.done]
-
-
-def render_sequence(job: _Job, seq: int, backend, scene=None,
-                    report: Callable[[int, int, int], None] | None = None) -> tuple[int, int]:
-    """Render the missing frames of one sequence (a work unit) with ``backend``.
-
-    The scene is built in the backend once; later frames only move the people.
-    ``report(seq, frame, visible_people)`` is called after each completed frame.
-    Returns (frames rendered, visible people summed over them).
-    """
-    from synthgen.scene.model import person_geometry
-
-    frames = job.todo(seq)
-    if not frames:
-        return 0, 0
-    saved = fmt.sequence_dir(job.out, seq) / fmt.SCENE_FILE
-    if len(frames) < job.config.frames and saved.exists():
-        # finishing a sequence: continue the saved scene, so new frames match the finished ones
-        # even if the sampling code changed in between
-        from synthgen.scene.model import Scene
-
-        scene = Scene.from_dict(fmt.read_json(saved))
-    else:
-        scene = scene if scene is not None else job.scene(seq)
-        fmt.write_json(saved, scene.to_dict())
-    geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[frames[0]])]
-    backend.build(scene, scene.geometry(), geometry)
-    rendered = visible_sum = 0
-    for f in frames:
-        if f != frames[0]:
-            geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])]
-        result = backend.render(geometry)
-        visible = write_frame(job.out, scene, seq, f, result, job.config.roi_max_depth, geometry)
-        rendered += 1
-        visible_sum += visible
-        if report is not None:
-            report(seq, f, visible)
-    return rendered, visible_sum
 
 
 def render_dataset(config: RenderConfig, progress: bool = True,
@@ -171,8 +109,17 @@ def render_dataset(config: RenderConfig, progress: bool = True,
         Show a tqdm progress bar with an ETA on stderr.
     on_frame : callable, optional
         Called as ``on_frame(sequence, frame)`` after each frame is complete.
+
+    Raises
+    ------
+    UsageError
+        Bad input, before anything is written.
+    BusyError
+        Another process is writing ``config.out``.
+    OutputError
+        A write failed; completed frames stay listed and ``--resume`` continues.
     """
-    from synthgen.backends import BackendError, get_backend
+    from synthgen.backends import get_backend
 
     config.validate()
     preset = load_preset(config.scene)
@@ -182,25 +129,35 @@ def render_dataset(config: RenderConfig, progress: bool = True,
     resolved["scene"] = preset["name"]
     header = fmt.dataset_header(resolved, config.roi_max_depth)
     done = prepare_output(config, header)
-    try:
-        get_backend(config.backend)
-    except BackendError as exc:
-        raise ConfigError(str(exc)) from None
-    job = _Job(Path(config.out), config, preset, crowd, config.hour_range(), frozenset(done))
+    get_backend(config.backend)
+    job = RenderJob(Path(config.out), config, preset, crowd, config.hour_range(), frozenset(done))
     tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
     # sample the first scene before writing anything: a crowd that cannot fit fails here
-    first_scene = job.scene(tasks[0]) if tasks else None
+    first = (tasks[0], job.scene(tasks[0])) if tasks else (None, None)
 
     out = job.out
-    if config.overwrite and out.exists():
-        _clear_dataset(out)
-    out.mkdir(parents=True, exist_ok=True)
-    _remove_stale_temporaries(out)
-    if not (out / fmt.DATASET_FILE).exists():
-        fmt.write_json(out / fmt.DATASET_FILE, header)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"--out {out}: cannot create the folder ({exc.strerror})") from exc
+    with DatasetLock(out):
+        done = prepare_output(config, header)   # again, now that no other writer can change it
+        if config.overwrite:
+            _clear_dataset(out)
+        _remove_stale_temporaries(out)
+        if not (out / fmt.DATASET_FILE).exists():
+            fmt.write_json(out / fmt.DATASET_FILE, header)
+        job = RenderJob(out, config, preset, crowd, job.hours, frozenset(done))
+        tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
+        first_scene = first[1] if tasks and tasks[0] == first[0] else None
+        return _execute(job, tasks, first_scene, len(done), progress, on_frame)
 
+
+def _execute(job: RenderJob, tasks: list[int], first_scene, skipped: int, progress: bool,
+             on_frame: Callable[[int, int], None] | None) -> RenderSummary:
+    config = job.config
     bar = _progress(config.sequences * config.frames, progress)
-    bar.update(len(done))
+    bar.update(skipped)
     totals = {"rendered": 0, "visible": 0}
 
     def report(seq: int, frame: int, visible: int) -> None:
@@ -216,49 +173,25 @@ def render_dataset(config: RenderConfig, progress: bool = True,
         if config.ray:
             from synthgen.render.ray_cluster import render_ray
 
-            render_ray(job, tasks, config.ray, report)
+            render_ray(job, tasks, report, config.ray)
         elif config.workers > 1 and len(tasks) > 1:
             from synthgen.render.processes import render_parallel
 
-            render_parallel(job, tasks, config.workers, report)
+            render_parallel(job, tasks, report, config.workers)
         else:
-            backend = _make_backend(config)
-            try:
-                for k, seq in enumerate(tasks):
-                    render_sequence(job, seq, backend, first_scene if k == 0 else None, report)
-            finally:
-                backend.close()
+            from synthgen.render.local import render_local
+
+            render_local(job, tasks, report, first_scene)
+    except OutputError as exc:
+        complete = len(job.refreshed().done)
+        total = config.sequences * config.frames
+        raise OutputError(f"{exc}; {complete} of {total} frames are complete in {job.out}; "
+                          f"fix this, then run the same command with --resume to continue") from exc
     finally:
         bar.close()
     rendered = totals["rendered"]
-    return RenderSummary(out, rendered, len(done), time.perf_counter() - start,
+    return RenderSummary(job.out, rendered, skipped, time.perf_counter() - start,
                          totals["visible"] / rendered if rendered else 0.0)
-
-
-def _make_backend(config: RenderConfig, threads: int = 0):
-    from synthgen.backends import RenderSettings, get_backend
-
-    width, height = config.resolution
-    return get_backend(config.backend)(RenderSettings(width, height, config.samples, threads))
-
-
-_worker_backend = None
-
-
-def worker_backend(config: RenderConfig, threads: int = 0):
-    """The backend of a worker process (``--workers``, Ray): built on first use, then reused.
-
-    Spawned and Ray worker processes may inherit the parent's ``sys.path``, which holds
-    Blender's script folders once bpy was imported there; their internal ``bpy`` package
-    would shadow the real module, so they are dropped before the import.
-    """
-    global _worker_backend
-    if _worker_backend is None:
-        import os
-
-        sys.path[:] = [p for p in sys.path if "blender" not in p.lower() and f"{os.sep}bpy{os.sep}" not in p]
-        _worker_backend = _make_backend(config, threads)
-    return _worker_backend
 
 
 def _remove_stale_temporaries(out: Path) -> None:
@@ -267,28 +200,6 @@ def _remove_stale_temporaries(out: Path) -> None:
         tmp.unlink(missing_ok=True)
     for tmp in out.glob("sequences/*/.*.tmp*"):
         tmp.unlink(missing_ok=True)
-
-
-def write_frame(out: Path, scene, seq: int, frame: int, result, roi_max_depth: float,
-                geometry: list | None = None) -> int:
-    """Write all passes of one frame atomically, then append it to the manifest.
-
-    ``geometry`` (the frame's posed people) adds joints, visible fractions and
-    truncation to the annotations.  Returns the number of visible people.
-    """
-    people = people_annotations(scene, frame, result.instance, result.depth, geometry)
-    meta = frame_metadata(scene, seq, frame, people)
-    fmt.write_png(fmt.pass_path(out, seq, frame, "rgb"), result.rgb)
-    fmt.write_depth_exr(fmt.pass_path(out, seq, frame, "depth"), result.depth)
-    fmt.write_png(fmt.pass_path(out, seq, frame, "instance"), result.instance.astype(np.uint16))
-    fmt.write_png(fmt.pass_path(out, seq, frame, "semantic"), result.semantic.astype(np.uint8))
-    fmt.write_png(fmt.pass_path(out, seq, frame, "sky"), fmt.sky_mask(result.depth))
-    fmt.write_png(fmt.pass_path(out, seq, frame, "roi"), fmt.roi_mask(result.depth, roi_max_depth))
-    fmt.write_json(fmt.pass_path(out, seq, frame, "meta"), meta)
-    visible = sum(1 for p in people if p["bbox"] is not None)
-    fmt.append_manifest(out, {"sequence": seq, "frame": frame, "time_of_day": round(scene.hour, 4),
-                              "period": scene.period, "people": len(people), "visible_people": visible})
-    return visible
 
 
 def _progress(total: int, enabled: bool):

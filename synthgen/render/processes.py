@@ -12,29 +12,25 @@ import multiprocessing as mp
 import os
 import queue
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from typing import Callable
+
+from synthgen.render.job import RenderJob, Report, render_sequence, worker_backend
 
 _reports = None
 
 
 def _init_worker(config, threads: int, reports) -> None:
     global _reports
-    from synthgen.render.pipeline import worker_backend
-
     worker_backend(config, threads)
     _reports = reports
 
 
-def _render_task(job, seq: int) -> tuple[int, int]:
-    from synthgen.render.pipeline import render_sequence, worker_backend
-
+def _render_task(job: RenderJob, seq: int) -> tuple[int, int]:
     # re-read the manifest: a retried sequence renders only the frames still missing
     return render_sequence(job.refreshed(), seq, worker_backend(job.config),
                            report=lambda s, f, v: _reports.put((s, f, v)))
 
 
-def render_parallel(job, tasks: list[int], workers: int, report: Callable[[int, int, int], None],
-                    retries: int = 1) -> None:
+def render_parallel(job: RenderJob, tasks: list[int], report: Report, workers: int, retries: int = 1) -> None:
     """Render ``tasks`` (sequence numbers) on ``workers`` processes.
 
     A sequence whose worker raised is retried ``retries`` times (its

@@ -9,20 +9,16 @@ still missing and the manifest never holds a frame twice.
 
 from __future__ import annotations
 
-from typing import Callable
+from synthgen.errors import UsageError
+from synthgen.render.job import RenderJob, Report, render_sequence, worker_backend
 
-from synthgen.render.config import ConfigError
 
-
-def _render_sequence_task(job, seq: int) -> tuple[int, int, int]:
-    from synthgen.render.pipeline import render_sequence, worker_backend
-
+def _render_sequence_task(job: RenderJob, seq: int) -> tuple[int, int, int]:
     rendered, visible = render_sequence(job.refreshed(), seq, worker_backend(job.config))
     return seq, rendered, visible
 
 
-def render_ray(job, tasks: list[int], address: str, report: Callable[[int, int, int], None],
-               retries: int = 2) -> None:
+def render_ray(job: RenderJob, tasks: list[int], report: Report, address: str, retries: int = 2) -> None:
     """Submit one Ray task per sequence to the cluster at ``address``.
 
     ``auto`` joins the running cluster; ``local`` starts a private one on this
@@ -31,7 +27,7 @@ def render_ray(job, tasks: list[int], address: str, report: Callable[[int, int, 
     try:
         import ray
     except ImportError:
-        raise ConfigError("--ray needs Ray: pip install -e .[ray]") from None
+        raise UsageError("--ray needs Ray: pip install -e .[ray]") from None
     started_here = not ray.is_initialized()
     if started_here:
         ray.init(address=None if address == "local" else address, ignore_reinit_error=True,

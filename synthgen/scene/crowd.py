@@ -17,13 +17,14 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from synthgen.scene.presets import points_in_polygon, polygon_area
+from synthgen.errors import UsageError
+from synthgen.core.polygons import points_in_polygon, polygon_area
 
 CELL = 0.1          # occupancy grid resolution, metres
 MARGIN = 0.04       # minimum clearance between two people's footprints, metres
 
 
-class PlacementError(RuntimeError):
+class PlacementError(UsageError):
     """The walkable area cannot hold the requested crowd."""
 
 

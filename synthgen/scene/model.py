@@ -5,13 +5,13 @@ A :class:`Scene` is everything needed to render one sequence: the preset
 state at every frame.  It round-trips through JSON (``scene.json``), and the
 same JSON always builds the same triangles.
 
+How a scene is drawn from a preset is :mod:`synthgen.scene.sampling`.
 :func:`build_environment` and :func:`person_geometry` turn the model into
 :class:`~synthgen.core.geometry.MeshPart` lists that every backend renders.
 """
 
 from __future__ import annotations
 
-import copy
 import json
 from dataclasses import dataclass, field
 
@@ -19,14 +19,13 @@ import numpy as np
 import trimesh
 
 from synthgen.assets import humans, props
-from synthgen.core.camera import Camera, sample_cctv_camera
-from synthgen.scene.crowd import FreeSpace, PlacementError, place_crowd
+from synthgen.core.camera import Camera
 from synthgen.core.geometry import LightSpec, MeshPart, color_mesh, concatenate, merge_parts
-from synthgen.scene.presets import points_in_polygon, sample_in_polygon
-from synthgen.core.timeofday import Site, period, sample_hour, sun_position
+from synthgen.core.polygons import points_in_polygon
+from synthgen.core.timeofday import Site, period
+from synthgen.errors import UsageError
 
 SCENE_VERSION = 1
-PLACEMENT_ATTEMPTS = 4
 
 #: sRGB base colours of the ground materials.
 GROUND_COLORS = {
@@ -173,221 +172,6 @@ class Scene:
         return cls.from_dict(json.loads(text))
 
 
-# --------------------------------------------------------------------------- sampling
-
-def sequence_seed(dataset_seed: int, sequence: int) -> int:
-    """Seed of one sequence, independent of how many workers render the dataset."""
-    return int(np.random.SeedSequence([int(dataset_seed), int(sequence)]).generate_state(1)[0])
-
-
-def expand_preset(preset: dict, rng: np.random.Generator) -> dict:
-    """Copy of ``preset`` with its ``[[scatter]]`` tables expanded into concrete ``props``."""
-    preset = copy.deepcopy(preset)
-    scattered = []
-    for table in preset.get("scatter", []):
-        scattered.extend(props.scatter_specs(table, rng))
-    preset["props"] = list(preset.get("props", [])) + scattered
-    preset["scatter"] = []
-    return preset
-
-
-def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, float], width: int, height: int,
-                 frames: int = 1, fps: float = 10.0, site: Site = Site()) -> Scene:
-    """Draw one sequence's scene from a preset.
-
-    Parameters
-    ----------
-    preset : dict
-        From :func:`synthgen.scene.presets.load_preset`.
-    seed : int
-        Sequence seed; the same seed gives the same scene.
-    crowd : int
-        Number of people.
-    hours : (float, float)
-        Range of local hours to sample the time of day from.
-    width, height : int
-        Image size in pixels.
-    frames : int
-        Number of frames; with more than one the crowd walks
-        (:func:`animate`, :mod:`synthgen.scene.motion`).
-    fps : float
-        Frame rate of the sequence.
-    site : Site
-        Where and when, for the sun.
-    """
-    rng = np.random.default_rng(seed)
-    preset = expand_preset(preset, np.random.default_rng([seed, 1]))
-    environment = build_environment(preset, seed)
-
-    hour = sample_hour(hours, rng)
-    elevation, azimuth = sun_position(hour, site)
-
-    walkable = [np.asarray(w["polygon"], dtype=float) for w in preset["walkable"]]
-
-    crowd_cfg = preset.get("crowd", {})
-    people, states = [], []
-    radii = np.empty(crowd)
-    for i in range(crowd):
-        appearance = humans.sample_appearance(rng)
-        people.append(Person(i + 1, appearance))
-    poses = [humans.sample_pose(rng) for _ in range(crowd)]
-    for i in range(crowd):
-        radii[i] = humans.build_person(people[i].appearance, poses[i]).footprint_radius
-    for attempt in range(PLACEMENT_ATTEMPTS):
-        # random placement can jam in small areas (rooms): retry with new positions, and after
-        # the first failure with everybody standing (the smallest footprint)
-        free = FreeSpace(walkable, environment.footprints, tuple(preset["ground"]["size"]))
-        try:
-            slots = place_crowd(radii, free, preset.get("goals", []), rng,
-                                queue_fraction=float(crowd_cfg.get("queue_fraction", 0.25)),
-                                cluster_fraction=float(crowd_cfg.get("cluster_fraction", 0.45)))
-            break
-        except PlacementError:
-            if attempt == PLACEMENT_ATTEMPTS - 1:
-                raise
-            poses = [p if p.kind == "stand" else humans.Pose("stand") for p in poses]
-            radii = np.array([humans.build_person(people[i].appearance, poses[i]).footprint_radius
-                              for i in range(crowd)])
-    for i, slot in enumerate(slots):
-        people[i].group = slot.group
-        pose = poses[i]
-        if slot.group == "queue" and pose.kind == "arms_raised":
-            pose = humans.Pose("stand")
-        states.append(PersonState(slot.position, slot.heading, pose))
-    props_points = [np.asarray(part.mesh.vertices) for part in environment.parts if part.semantic != "ground"]
-    camera = choose_camera(preset["camera"], width, height, np.array([s.position for s in states]).reshape(-1, 2),
-                           environment.footprints, rng,
-                           np.concatenate(props_points) if props_points else np.empty((0, 3)))
-    if frames == 1:
-        tracks = [states]
-    else:
-        tracks = animate(people, states, radii, preset, free, frames, fps, np.random.default_rng([seed, 4]))
-    return Scene(preset=preset, seed=seed, camera=camera, hour=hour, sun_elevation=elevation,
-                 sun_azimuth=azimuth, site=site, people=people, frames=tracks, fps=fps, environment=environment)
-
-
-def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, footprints: list[np.ndarray],
-                  rng: np.random.Generator, prop_points: np.ndarray | None = None,
-                  candidates: int = 12) -> Camera:
-    """Sample a CCTV camera that watches the crowd.
-
-    Candidates aim at a point of the preset's target polygon, or half the
-    time at a person, from the preset's ranges of height, pitch, field of view
-    and azimuth.  The first candidate that sees a reasonable crowd
-    (a fifth of the people, or 25, at a usable size) is taken, so heights, pitches and fields
-    of view keep their full ranges; otherwise the one that sees most.
-    Candidates standing inside a prop's footprint, or with a prop right in
-    front of the lens (a tree crown, a tent roof: ``prop_points`` within 4 m
-    over more than 15% of the view; indoors within 0.8 m), are skipped.
-    """
-    if ranges.get("mode", "cctv") == "handheld":
-        from synthgen.core.camera import sample_handheld_camera
-
-        # indoors a candidate is skipped when furniture fills the view within arm's length
-        for _ in range(candidates):
-            camera = sample_handheld_camera(width, height, ranges, rng)
-            if prop_points is None or _blocked_fraction(camera, prop_points, near=0.8) <= 0.15:
-                break
-        return camera
-    target_poly = np.asarray(ranges["target"], dtype=float)
-    best, best_score = None, -1.0
-    for _ in range(candidates):
-        if len(people_xy) and rng.uniform() < 0.5:
-            target = people_xy[rng.integers(len(people_xy))] + rng.normal(0, 2.0, 2)
-        else:
-            target = sample_in_polygon(target_poly, 1, rng)[0]
-        camera = sample_cctv_camera(width, height, ranges, target, rng)
-        if any(points_in_polygon(camera.position[None, :2], fp)[0] for fp in footprints):
-            continue
-        if prop_points is not None and _blocked_fraction(camera, prop_points) > 0.15:
-            continue
-        score = _people_in_view(camera, people_xy)
-        if score > best_score:
-            best, best_score = camera, score
-        if score >= min(0.2 * len(people_xy), 25):
-            break
-    if best is None:   # every candidate stood in a prop: take a fresh one anyway
-        best = sample_cctv_camera(width, height, ranges, sample_in_polygon(target_poly, 1, rng)[0], rng)
-    return best
-
-
-def _blocked_fraction(camera: Camera, points: np.ndarray, near: float = 4.0, grid: tuple[int, int] = (8, 6)) -> float:
-    """Share of a coarse grid over the image in which some prop vertex lies within ``near`` metres."""
-    from synthgen.core.camera import to_camera
-
-    if len(points) == 0:
-        return 0.0
-    cam = to_camera(points, camera.world_to_camera)
-    close = (cam[:, 2] > 0.05) & (cam[:, 2] < near)
-    if not close.any():
-        return 0.0
-    cam = cam[close]
-    uv = cam[:, :2] / cam[:, 2:3] * camera.focal_px + np.array([camera.K[0, 2], camera.K[1, 2]])
-    gx = np.floor(uv[:, 0] / camera.width * grid[0]).astype(int)
-    gy = np.floor(uv[:, 1] / camera.height * grid[1]).astype(int)
-    inside = (gx >= 0) & (gx < grid[0]) & (gy >= 0) & (gy < grid[1])
-    cells = np.unique(gy[inside] * grid[0] + gx[inside])
-    return len(cells) / float(grid[0] * grid[1])
-
-
-def _people_in_view(camera: Camera, people_xy: np.ndarray) -> float:
-    """How many people the camera shows at a usable size: torso inside the image and a
-    projected body height of at least 8% of the image height (occlusion ignored)."""
-    from synthgen.core.camera import project
-
-    if len(people_xy) == 0:
-        return 0.0
-    n = len(people_xy)
-    feet = np.concatenate([people_xy, np.zeros((n, 1))], axis=1)
-    torso = feet + [0.0, 0.0, 1.1]
-    head = feet + [0.0, 0.0, 1.75]
-    uv, z = project(np.concatenate([feet, torso, head]), camera.K, camera.world_to_camera)
-    uv_feet, uv_torso, uv_head = uv[:n], uv[n:2 * n], uv[2 * n:]
-    inside = (z[n:2 * n] > 0.5) & (uv_torso[:, 0] >= 0) & (uv_torso[:, 0] < camera.width) \
-        & (uv_torso[:, 1] >= 0) & (uv_torso[:, 1] < camera.height)
-    tall = np.abs(uv_feet[:, 1] - uv_head[:, 1]) >= 0.08 * camera.height
-    return float(np.count_nonzero(inside & tall))
-
-
-def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, preset: dict, free: FreeSpace,
-            frames: int, fps: float, rng: np.random.Generator) -> list[list[PersonState]]:
-    """Walk the crowd for ``frames`` frames with :func:`synthgen.scene.motion.simulate`.
-
-    Moving people get a walk pose whose gait phase follows the distance walked
-    and whose stride grows with speed; people who stand keep their pose.
-    """
-    from synthgen.scene.motion import simulate
-
-    track = simulate(np.array([s.position for s in start]), np.array([s.heading for s in start]),
-                     radii, np.array([p.appearance.height for p in people]), [p.group for p in people],
-                     preset.get("goals", []), free, frames, fps, rng)
-    # idling: standing people turn a little (a few degrees, every few seconds) and cheering
-    # people wave; their feet stay where they are
-    idle_phase = rng.uniform(0, 2 * np.pi, len(start))
-    idle_period = rng.uniform(3.0, 7.0, len(start))
-    out = []
-    for f in range(frames):
-        states = []
-        t = f / fps
-        for i, s0 in enumerate(start):
-            speed = float(track.speeds_smooth[f, i])
-            heading = float(track.headings[f, i])
-            if speed > 0.2:
-                pose = humans.Pose("walk", phase=float(track.phases[f, i]),
-                                   stride=float(np.clip(speed / 1.3, 0.3, 1.0)))
-            else:
-                wave = np.sin(2 * np.pi * t / idle_period[i] + idle_phase[i])
-                heading += 0.06 * wave
-                if s0.pose.kind == "arms_raised":
-                    pose = humans.Pose("arms_raised", arm_raise=float(np.clip(0.8 + 0.2 * wave, 0.0, 1.0)),
-                                       arms=s0.pose.arms)
-                else:
-                    pose = s0.pose if s0.pose.kind != "walk" else humans.Pose("stand")
-            states.append(PersonState(track.positions[f, i].copy(), heading, pose, track.velocities[f, i].copy()))
-        out.append(states)
-    return out
-
-
 # --------------------------------------------------------------------------- geometry
 
 @dataclass
@@ -418,8 +202,8 @@ def build_environment(preset: dict, seed: int) -> Environment:
     for i, spec in enumerate(preset.get("props", [])):
         try:
             geometry = props.build_prop(spec, np.random.default_rng([seed, 3, i]))
-        except ValueError as exc:
-            raise ValueError(f"preset {preset.get('name')}: props[{i}]: {exc}") from None
+        except UsageError as exc:
+            raise UsageError(f"preset {preset.get('name')}: props[{i}]: {exc}") from None
         parts.extend(geometry.parts)
         lights.extend(geometry.lights)
         footprints.extend(geometry.footprints)

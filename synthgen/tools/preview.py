@@ -6,11 +6,12 @@ from pathlib import Path
 
 import numpy as np
 
+from synthgen.errors import UsageError
 from synthgen.tools.colorize import colorize_depth, depth_range
 from synthgen.dataset import open_dataset
 
 
-class PreviewError(ValueError):
+class PreviewError(UsageError):
     """The preview cannot be made (no such sequence, unknown file type)."""
 
 

@@ -7,7 +7,8 @@ import pytest
 
 from synthgen.backends import RenderSettings, get_backend
 from synthgen.scene.presets import load_preset
-from synthgen.scene.model import person_geometry, sample_scene, sequence_seed
+from synthgen.scene.model import person_geometry
+from synthgen.scene.sampling import sample_scene, sequence_seed
 
 pytest.importorskip("bpy", reason="the agreement test renders with Cycles (pip install bpy==5.0.1)")
 

@@ -1,6 +1,7 @@
 import pytest
 
-from synthgen.render.config import ConfigError, RenderConfig, parse_resolution
+from synthgen.errors import UsageError
+from synthgen.render.config import RenderConfig, parse_resolution
 
 
 @pytest.mark.parametrize("kw,match", [
@@ -10,21 +11,21 @@ from synthgen.render.config import ConfigError, RenderConfig, parse_resolution
     ({"roi_max_depth": -1}, "--roi-max-depth"), ({"overwrite": True, "resume": True}, "exclude"),
 ])
 def test_validate_rejects(tmp_path, kw, match):
-    with pytest.raises(ConfigError, match=match):
+    with pytest.raises(UsageError, match=match):
         RenderConfig(out=str(tmp_path / "o"), **kw).validate()
 
 
 def test_output_that_is_a_file(tmp_path):
     (tmp_path / "f").write_text("x")
-    with pytest.raises(ConfigError, match="not a directory"):
+    with pytest.raises(UsageError, match="not a directory"):
         RenderConfig(out=str(tmp_path / "f")).validate()
-    with pytest.raises(ConfigError, match="not a directory"):
+    with pytest.raises(UsageError, match="not a directory"):
         RenderConfig(out=str(tmp_path / "f" / "sub")).validate()
 
 
 @pytest.mark.parametrize("text", ["320", "axb", "0x10", "-3x4", "320x"])
 def test_parse_resolution_rejects(text):
-    with pytest.raises(ConfigError):
+    with pytest.raises(UsageError):
         parse_resolution(text)
 
 

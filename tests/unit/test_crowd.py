@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 
 from synthgen.scene.crowd import MARGIN, FreeSpace, PlacementError, place_crowd
-from synthgen.scene.presets import load_preset, points_in_polygon
-from synthgen.scene.model import build_environment, expand_preset
+from synthgen.core.polygons import points_in_polygon
+from synthgen.scene.presets import load_preset
+from synthgen.scene.model import build_environment
+from synthgen.scene.sampling import expand_preset
 
 
 @pytest.fixture(scope="module")

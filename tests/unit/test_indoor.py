@@ -6,9 +6,11 @@ import numpy as np
 import pytest
 
 import synthgen.core.camera
-from synthgen.scene.presets import load_preset, points_in_polygon
+from synthgen.core.polygons import points_in_polygon
+from synthgen.scene.presets import load_preset
 from synthgen.assets.props import build_prop, polygon_area, polygons_intersect
-from synthgen.scene.model import GROUND_COLORS, build_environment, expand_preset
+from synthgen.scene.model import GROUND_COLORS, build_environment
+from synthgen.scene.sampling import expand_preset
 
 NAME = "indoor_room"
 SEEDS = (0, 1, 2)
@@ -172,7 +174,7 @@ def test_handheld_views_see_nyu_depths(preset, room):
 def test_sample_scene_with_handheld_camera(preset, room):
     if not hasattr(synthgen.core.camera, "sample_handheld_camera"):
         pytest.skip("the handheld camera sampler is not implemented yet")
-    from synthgen.scene.model import sample_scene
+    from synthgen.scene.sampling import sample_scene
 
     region = np.asarray(preset["camera"]["region"], dtype=float)
     walkable = [np.asarray(w["polygon"], dtype=float) for w in preset["walkable"]]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from synthgen.scene.presets import load_preset
-from synthgen.scene.model import sample_scene
+from synthgen.scene.sampling import sample_scene
 
 FPS = 10.0
 

@@ -18,10 +18,11 @@ from pathlib import Path
 from typing import Any, Iterator
 
 from synthgen.dataset import format as fmt
+from synthgen.errors import UsageError
 from synthgen.dataset import Dataset, Frame, open_dataset
 
 
-class ExportError(Exception):
+class ExportError(UsageError):
     """The export cannot run (bad output folder, missing package, unsupported data)."""
 
 

@@ -1,0 +1,16 @@
+"""The in-process executor: one backend, the sequences one after another."""
+
+from __future__ import annotations
+
+from synthgen.render.job import RenderJob, Report, make_backend, render_sequence
+from synthgen.scene.model import Scene
+
+
+def render_local(job: RenderJob, tasks: list[int], report: Report, first_scene: Scene | None = None) -> None:
+    """Render ``tasks`` (sequence numbers) here; ``first_scene`` is ``tasks[0]``'s, already sampled."""
+    backend = make_backend(job.config)
+    try:
+        for k, seq in enumerate(tasks):
+            render_sequence(job, seq, backend, first_scene if k == 0 else None, report)
+    finally:
+        backend.close()
