@@ -1,7 +1,7 @@
 """Depth cGAN training for synthgen datasets: pix2pix with ROI attention masks.
 
 Importing ``training`` (and ``training.config``, ``training.cli``,
-``training.encoding``, ``training.metrics``, ``training.errors``,
+``training.encoding``, ``training.metrics``, ``training.checkpoints``,
 ``training.finetune``) does not import torch; ``training.networks``, ``models``,
 ``data``, ``realdata``, ``train``, ``inference`` and ``experiment`` do.
 
@@ -12,6 +12,7 @@ encoding   DepthEncoding: metres <-> [-1, 1] (linear / log), remap
 metrics    Eigen / KITTI depth metrics (numpy)
 networks   U-Net generator, PatchGAN discriminator, ROI-gated first conv
 models     Pix2PixModel (set_input / optimize_parameters / save / load)
+checkpoints checkpoint files: save (atomic), read, latest_checkpoint, peek_config
 data       DepthSample, SampleSource, SynthgenSource, DepthDataset (incl. temporal stacks)
 realdata   real RGB-D sources: NYU v2 labeled .mat (h5py), RGB/depth pair folders, nyu2_mini
 finetune   --init-from: architecture check, depth-range remap, loading pre-trained weights
@@ -19,10 +20,12 @@ train      the resumable training loop (also fine-tuning)
 inference  Predictor, evaluate
 experiment the transfer-learning experiment (arms, budgets, report)
 cli        add_*_args / run_* for train, evaluate, predict, experiment
+
+Errors are those of :mod:`synthgen.errors`: bad input raises ``UsageError``, a
+corrupt or foreign file (checkpoint, image, ``.mat``) ``DataError``; both exit 2.
 """
 
 from .config import TrainConfig, load_config
 from .encoding import DepthEncoding
-from .errors import UsageError
 
-__all__ = ["TrainConfig", "load_config", "DepthEncoding", "UsageError"]
+__all__ = ["TrainConfig", "load_config", "DepthEncoding"]

@@ -1,5 +1,7 @@
 """``python -m training train|evaluate|predict|experiment ...``"""
 
+import sys
+
 from .cli import main
 
-raise SystemExit(main())
+sys.exit(main())

@@ -3,8 +3,11 @@
 The ``synthgen`` CLI dispatches to these lazily; ``python -m training
 train|evaluate|predict|experiment ...`` uses :func:`main`.  Building the parsers needs no
 torch; the ``run_*`` functions import it.  Bad input raises
-:class:`training.errors.UsageError` (exit status 2) before anything is written;
-:func:`main` prints it as ``error: <message>``.
+:class:`synthgen.errors.UsageError` (a corrupt or foreign file
+:class:`synthgen.errors.DataError`) before anything is written; the ``run_*``
+functions never catch it or exit themselves: the dispatcher (``synthgen.cli.main``,
+or :func:`main` here) prints ``<prog> <command>: error: <message>`` on one line and
+returns :attr:`~synthgen.errors.SynthgenError.exit_code` (2).
 """
 
 from __future__ import annotations
@@ -12,9 +15,9 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Sequence
 
-from .errors import UsageError
+from synthgen.errors import DataError, SynthgenError, UsageError
 
 
 # ----------------------------------------------------------------------------- train
@@ -98,7 +101,7 @@ def _train_config(args: argparse.Namespace) -> Any:
         if getattr(args, arg, None) is not None:
             overrides[key] = getattr(args, arg)
     if args.resume and args.config is None:
-        from .train import latest_checkpoint, peek_config
+        from .checkpoints import latest_checkpoint, peek_config
 
         ckpt = latest_checkpoint(args.out)
         if not ckpt.is_file():
@@ -160,8 +163,10 @@ def run_evaluate(args: argparse.Namespace) -> int:
     if args.out is not None and Path(args.out).is_dir():
         raise UsageError(f"--out {args.out}: is a directory (expected a .json file name)")
     data = _data_kwargs(args, "test")
-    from .inference import Predictor, evaluate, save_json_atomic
-    from .metrics import format_table
+    from synthgen.dataset.format import write_json
+
+    from .inference import Predictor, evaluate
+    from .metrics import format_table, json_safe
     from .realdata import open_source
 
     source = open_source(args.data, data["data_kind"], data["split"], **data["data_options"])
@@ -176,8 +181,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
           f"depth cap {result['settings']['max_depth']:g} m")
     print(format_table(m))
     if args.out is not None:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        save_json_atomic(args.out, result)
+        write_json(args.out, json_safe(result))
         print(f"saved {args.out}")
     return 0
 
@@ -205,7 +209,7 @@ def run_predict(args: argparse.Namespace) -> int:
             raise UsageError(f"image {p}: no such file")
         img = read_image(p)
         if img is None:
-            raise UsageError(f"image {p}: not a readable image")
+            raise DataError(f"image {p}: not a readable image")
         images.append(img)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -288,19 +292,17 @@ def build_parser(prog: str = "python -m training") -> argparse.ArgumentParser:
     return parser
 
 
-def run_command(run: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
-    """Call ``run(args)``; a :class:`UsageError` is printed as ``error: <message>`` and gives 2.
-
-    For dispatchers such as the ``synthgen`` CLI: ``sys.exit(run_command(run_train, args))``.
-    """
-    try:
-        return int(run(args))
-    except UsageError as exc:
-        print(f"error: {exc.message}", file=sys.stderr)
-        return 2
-
-
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit status (2 and ``error: ...`` on stderr for bad input)."""
-    args = build_parser().parse_args(argv)
-    return run_command(args.func, args)
+    """Entry point of ``python -m training``; returns the exit status.
+
+    A :class:`synthgen.errors.SynthgenError` is printed as one line
+    ``python -m training <command>: error: <message>`` on stderr (as ``synthgen
+    <command>`` prints it) and gives its ``exit_code`` (2 for bad input).
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except SynthgenError as exc:
+        print(f"{parser.prog} {args.command}: error: {exc}", file=sys.stderr)
+        return exc.exit_code

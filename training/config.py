@@ -20,7 +20,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Mapping
 
-from .errors import UsageError
+from synthgen.errors import UsageError
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 

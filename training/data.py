@@ -24,8 +24,9 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
+from synthgen.errors import DataError, UsageError
+
 from .encoding import DepthEncoding
-from .errors import UsageError
 
 
 @dataclass
@@ -85,6 +86,9 @@ class SynthgenSource:
     ------
     UsageError
         Missing folder, not a synthgen dataset, or no completed frame.
+
+    :meth:`load` and :meth:`previous_rgb` raise :class:`synthgen.errors.DataError`
+    for a frame whose files are missing or corrupt.
     """
 
     def __init__(self, root: str | os.PathLike) -> None:
@@ -137,7 +141,7 @@ class SynthgenSource:
             try:
                 out.append(f.rgb)
             except FormatError as exc:
-                raise UsageError(f"data {self.root}: frame {f.key}: {exc}") from None
+                raise DataError(f"data {self.root}: frame {f.key}: {exc}") from None
             finally:
                 f.release()
         return out
@@ -153,7 +157,7 @@ class SynthgenSource:
         try:
             rgb, depth, roi = frame.rgb, frame.depth, frame.roi
         except FormatError as exc:
-            raise UsageError(f"data {self.root}: frame {frame.key}: {exc}") from None
+            raise DataError(f"data {self.root}: frame {frame.key}: {exc}") from None
         finally:
             frame.release()  # keep memory flat: Frame caches every pass it reads
         with np.errstate(invalid="ignore"):

@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import UsageError
+from synthgen.errors import UsageError
 
 ARMS: dict[str, dict[str, Any]] = {
     "a": {"label": "real only (from scratch)", "pretrain": None, "use_roi_mask": False, "temporal_frames": 0},
@@ -229,7 +229,9 @@ def _predictions(ckpt: Path, source: Any, device: str | None, size: tuple[int, i
 
 def run_transfer(plan: Plan, log: Any = print) -> dict[str, Any]:
     """Train and evaluate every arm and seed; write the results.  Returns ``results.json``'s content."""
-    from .inference import save_json_atomic
+    from synthgen.dataset.format import write_json, write_text
+
+    from .metrics import json_safe
     from .train import train
 
     t_start = time.time()
@@ -262,7 +264,7 @@ def run_transfer(plan: Plan, log: Any = print) -> dict[str, Any]:
                 rec["pretrain_s"] = time.time() - t0
                 rec["pretrain_steps"] = r.steps
                 zs = _eval(init, plan.real_test, plan.eigen_crop, plan.device)
-                save_json_atomic(base / "zeroshot.json", zs)
+                write_json(base / "zeroshot.json", json_safe(zs))
                 rec["zeroshot"] = zs["metrics"]
                 log(f"    pre-trained in {_fmt_s(rec['pretrain_s'])} ({r.steps} steps); zero-shot on real test: "
                     f"abs_rel {zs['metrics']['abs_rel']:.3f}, rmse {zs['metrics']['rmse']:.3f} m")
@@ -274,7 +276,7 @@ def run_transfer(plan: Plan, log: Any = print) -> dict[str, Any]:
             rec["finetune_s"] = time.time() - t1
             rec["finetune_steps"] = r.steps
             ev = _eval(r.checkpoint, plan.real_test, plan.eigen_crop, plan.device)
-            save_json_atomic(base / "eval.json", ev)
+            write_json(base / "eval.json", json_safe(ev))
             rec["metrics"], rec["per_image"] = ev["metrics"], ev["per_image"]
             rec["total_s"] = time.time() - t0
             runs[arm][str(seed)] = rec
@@ -286,9 +288,9 @@ def run_transfer(plan: Plan, log: Any = print) -> dict[str, Any]:
                 f"{_fmt_s(elapsed)} elapsed, ~{_fmt_s(elapsed / done * (n_total - done))} left]")
     results = aggregate(plan, runs, summary)
     results["wall_time_s"] = time.time() - t_start
-    save_json_atomic(plan.out / "results.json", results)
+    write_json(plan.out / "results.json", json_safe(results))
     write_plots(plan, runs)
-    (plan.out / "results.md").write_text(results_markdown(results))
+    write_text(plan.out / "results.md", results_markdown(results))
     log(f"wrote {plan.out / 'results.md'}, results.json, curves.png, samples.png "
         f"({_fmt_s(results['wall_time_s'])} in all)")
     log(results_table(results))
@@ -443,7 +445,7 @@ def write_plots(plan: Plan, runs: dict[str, dict[str, Any]]) -> None:
     """``curves.png`` (ROI L1 per arm, mean over seeds) and ``samples.png`` (first seed's predictions)."""
     from synthgen.dataset.format import write_png
 
-    from .viz import colourize_depth, make_grid
+    from .viz import colourize_depth, make_grid, save_figure
 
     try:
         import matplotlib
@@ -469,8 +471,7 @@ def write_plots(plan: Plan, runs: dict[str, dict[str, Any]]) -> None:
             if ax.lines:
                 ax.legend(fontsize=7)
         fig.tight_layout()
-        fig.savefig(plan.out / "curves.png", dpi=80)
-        plt.close(fig)
+        save_figure(fig, plan.out / "curves.png", dpi=80)
     except ImportError:  # pragma: no cover - matplotlib is a training extra
         pass
     # samples: rows = held-out images, columns = RGB | GT | each arm (first seed)

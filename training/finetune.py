@@ -40,9 +40,11 @@ import os
 from pathlib import Path
 from typing import Any
 
+from synthgen.errors import UsageError
+
+from .checkpoints import checkpoint_config, peek_config
 from .config import TrainConfig
 from .encoding import DepthEncoding
-from .errors import UsageError
 
 #: Config fields that shape the generator's weights; a fine-tuning config must match them.
 ARCH_FIELDS = ("size", "ngf", "norm", "use_roi_mask", "temporal_frames")
@@ -94,7 +96,7 @@ def finetune_config(cfg: TrainConfig, ckpt: dict[str, Any], encoding: DepthEncod
     """
     if mode not in REMAP_MODES:
         raise UsageError(f"--remap-output {mode!r}: must be one of {', '.join(REMAP_MODES)}")
-    old = TrainConfig.from_dict(ckpt["config"], f"{source} config")
+    old = checkpoint_config(ckpt, source)
     names = ARCH_FIELDS + (ARCH_FIELDS_D if init_discriminator else ())
     diff = [f"{n} ({getattr(old, n)!r} there, {getattr(cfg, n)!r} here)" for n in names
             if getattr(old, n) != getattr(cfg, n)]
@@ -134,8 +136,6 @@ def base_config_from(checkpoint: str | os.PathLike, **overrides: Any) -> TrainCo
     ``freeze_encoder_epochs`` to 0 and the output map to the identity (it is set
     again by :func:`finetune_config`); ``overrides`` apply last.
     """
-    from .train import peek_config
-
     changes: dict[str, Any] = {"max_depth": None, "freeze_encoder_epochs": 0, "output_scale": 1.0,
                                "output_shift": 0.0}
     changes.update(overrides)

@@ -135,18 +135,3 @@ def output_stems(paths: Sequence[str | os.PathLike]) -> list[str]:
         stems.append(stem if k == 0 else f"{stem}_{k}")
     return stems
 
-
-def save_json_atomic(path: str | os.PathLike, data: Any) -> None:
-    """JSON written atomically via synthgen's writer; NaN / inf become null (strict JSON)."""
-    from synthgen.dataset.format import write_json
-
-    def clean(v: Any) -> Any:
-        if isinstance(v, dict):
-            return {str(k): clean(x) for k, x in v.items()}
-        if isinstance(v, (list, tuple)):
-            return [clean(x) for x in v]
-        if isinstance(v, float) and not np.isfinite(v):
-            return None
-        return v
-
-    write_json(path, clean(data))

@@ -23,7 +23,7 @@ are skipped and counted).
 from __future__ import annotations
 
 import math
-from typing import Iterable, Mapping
+from typing import Any, Iterable, Mapping
 
 import numpy as np
 
@@ -169,3 +169,18 @@ def format_table(metrics: Mapping[str, float]) -> str:
     vals = [f"{metrics[k]:.4f}" if k != "silog" else f"{metrics[k]:.3f}" for k in METRIC_NAMES]
     w = [max(len(h), len(v)) + 2 for h, v in zip(heads, vals)]
     return "".join(h.rjust(n) for h, n in zip(heads, w)) + "\n" + "".join(v.rjust(n) for v, n in zip(vals, w))
+
+
+def json_safe(value: Any) -> Any:
+    """``value`` with NaN / +-inf floats replaced by None (recursively), so it is strict JSON.
+
+    Metrics are NaN when no image had a valid pixel; ``synthgen.dataset.format.write_json``
+    refuses non-finite floats, so results pass through this first.
+    """
+    if isinstance(value, dict):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if isinstance(value, (float, np.floating)) and not math.isfinite(value):
+        return None
+    return value

@@ -2,7 +2,8 @@
 
 ``set_input(batch)`` -> ``optimize_parameters()`` (which calls ``forward()``) ->
 ``get_current_losses()`` / ``get_current_visuals()``; ``save`` / ``load`` write and
-read checkpoints.  Unlike the original it takes a typed :class:`TrainConfig`.
+read checkpoints (the file handling is :mod:`training.checkpoints`).  Unlike the
+original it takes a typed :class:`TrainConfig`.
 
 Losses (pix2pix):
 
@@ -17,20 +18,17 @@ both depths are also set to +1 before D sees them.
 from __future__ import annotations
 
 import os
-import tempfile
-from pathlib import Path
 from typing import Any, Callable
 
 import torch
 from torch import nn
 
+from synthgen.errors import UsageError
+
+from .checkpoints import CHECKPOINT_FORMAT, CHECKPOINT_VERSION, checkpoint_config, read_checkpoint, save_checkpoint
 from .config import TrainConfig
 from .encoding import DepthEncoding
-from .errors import UsageError
 from .networks import NLayerDiscriminator, UnetGenerator
-
-CHECKPOINT_FORMAT = "synthgen-depth-pix2pix"
-CHECKPOINT_VERSION = 1
 
 
 class GANLoss(nn.Module):
@@ -278,7 +276,7 @@ class Pix2PixModel:
 
     def save(self, path: str | os.PathLike, **extra: Any) -> None:
         """Write :meth:`state_dict` plus ``extra`` (loop state, RNG states) atomically to ``path``."""
-        save_atomic({**self.state_dict(), **extra}, path)
+        save_checkpoint({**self.state_dict(), **extra}, path)
 
     @classmethod
     def load(cls, path: str | os.PathLike, is_train: bool = False,
@@ -290,46 +288,10 @@ class Pix2PixModel:
         (model, checkpoint dict)
         """
         ckpt = read_checkpoint(path)
-        cfg = TrainConfig.from_dict(ckpt["config"], f"{path} config")
+        cfg = checkpoint_config(ckpt, path)
         if device is not None:
             cfg = cfg.replace(device=device)
         model = cls(cfg, DepthEncoding.from_dict(ckpt["encoding"]), is_train=is_train)
         model.load_state_dict(ckpt)
         return model, ckpt
 
-
-def save_atomic(obj: Any, path: str | os.PathLike) -> None:
-    """``torch.save`` to a temporary file in the same folder, fsync, then ``os.replace``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            torch.save(obj, f)
-            f.flush()
-            os.fsync(f.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the file normal permissions
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def read_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
-    """Load a checkpoint (``weights_only``: no code runs); :class:`UsageError` if missing or foreign."""
-    path = Path(path)
-    if not path.is_file():
-        raise UsageError(f"checkpoint {path}: no such file")
-    try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:
-        raise UsageError(f"checkpoint {path}: not a readable checkpoint ({type(exc).__name__}: "
-                         f"{str(exc).splitlines()[0] if str(exc) else ''})") from None
-    if not isinstance(ckpt, dict) or ckpt.get("format") != CHECKPOINT_FORMAT:
-        raise UsageError(f"checkpoint {path}: not a {CHECKPOINT_FORMAT} checkpoint")
-    if ckpt.get("version") != CHECKPOINT_VERSION:
-        raise UsageError(f"checkpoint {path}: version {ckpt.get('version')} is not supported")
-    return ckpt

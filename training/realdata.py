@@ -39,8 +39,9 @@ from typing import Any, Sequence
 import cv2
 import numpy as np
 
+from synthgen.errors import DataError, UsageError
+
 from .data import DepthSample
-from .errors import UsageError
 
 #: Depth encodings of image-pair folders: name -> (description, divisor to metres or None for float).
 DEPTH_FORMATS: dict[str, tuple[str, float | None]] = {
@@ -116,7 +117,7 @@ def read_depth_file(path: Path, depth_format: str) -> np.ndarray:
     else:
         raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)  # IMREAD_GRAYSCALE would truncate to 8 bits
         if raw is None:
-            raise UsageError(f"depth {path}: not a readable image")
+            raise DataError(f"depth {path}: not a readable image")
     if depth_format != "float" and suffix in (".npy", ".exr") and np.asarray(raw).dtype.kind == "f":
         raise UsageError(f"depth {path}: holds floats; use --depth-format float")
     if depth_format == "float" and np.asarray(raw).dtype.kind in "ui":
@@ -135,15 +136,15 @@ def _read_exr(path: Path) -> np.ndarray:
                 if name in channels:
                     return np.asarray(channels[name].pixels, dtype=np.float32)
     except Exception as exc:
-        raise UsageError(f"depth {path}: not a readable EXR ({exc})") from None
-    raise UsageError(f"depth {path}: EXR without channels")
+        raise DataError(f"depth {path}: not a readable EXR ({exc})") from None
+    raise DataError(f"depth {path}: EXR without channels")
 
 
 def read_rgb(path: Path) -> np.ndarray:
     """(H, W, 3) uint8 RGB (8-bit; 16-bit images are scaled down)."""
     img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
     if img is None:
-        raise UsageError(f"image {path}: not a readable image")
+        raise DataError(f"image {path}: not a readable image")
     if img.dtype == np.uint16:
         img = (img // 257).astype(np.uint8)
     if img.ndim == 2:
@@ -161,7 +162,7 @@ def _mat_vector(path: Path, key: str) -> np.ndarray:
         if h5py.is_hdf5(str(path)):
             with h5py.File(path, "r") as f:
                 if key not in f:
-                    raise UsageError(f"splits {path}: no {key!r} (has {', '.join(sorted(f.keys()))})")
+                    raise DataError(f"splits {path}: no {key!r} (has {', '.join(sorted(f.keys()))})")
                 return np.asarray(f[key][()]).astype(np.int64).ravel()
     except ImportError:
         raise UsageError("reading NYU .mat files needs h5py (pip install h5py)") from None
@@ -172,9 +173,9 @@ def _mat_vector(path: Path, key: str) -> np.ndarray:
     try:
         data = loadmat(str(path))
     except Exception as exc:
-        raise UsageError(f"splits {path}: not a readable .mat file ({exc})") from None
+        raise DataError(f"splits {path}: not a readable .mat file ({exc})") from None
     if key not in data:
-        raise UsageError(f"splits {path}: no {key!r}")
+        raise DataError(f"splits {path}: no {key!r}")
     return np.asarray(data[key]).astype(np.int64).ravel()
 
 
@@ -214,17 +215,17 @@ class NyuMatSource:
         except ImportError:
             raise UsageError("reading NYU .mat files needs h5py (pip install h5py)") from None
         if not h5py.is_hdf5(str(path)):
-            raise UsageError(f"data {path}: not an HDF5 (MATLAB v7.3) .mat file")
+            raise DataError(f"data {path}: not an HDF5 (MATLAB v7.3) .mat file")
         if split not in SPLITS:
             raise UsageError(f"split {split!r}: must be one of {', '.join(SPLITS)}")
         with h5py.File(path, "r") as f:
             for key in ("images", depth_key):
                 if key not in f:
-                    raise UsageError(f"data {path}: no {key!r} dataset (has {', '.join(sorted(f.keys()))})")
+                    raise DataError(f"data {path}: no {key!r} dataset (has {', '.join(sorted(f.keys()))})")
             n, c = f["images"].shape[:2]
             if f["images"].ndim != 4 or c != 3 or f[depth_key].shape != (n, *f["images"].shape[2:]):
-                raise UsageError(f"data {path}: images {f['images'].shape} / {depth_key} {f[depth_key].shape} "
-                                 f"are not (N, 3, W, H) / (N, W, H)")
+                raise DataError(f"data {path}: images {f['images'].shape} / {depth_key} {f[depth_key].shape} "
+                                f"are not (N, 3, W, H) / (N, W, H)")
         self.path, self.split, self.depth_key, self.n_total = path, split, depth_key, int(n)
         if split == "all":
             self.indices = np.arange(1, n + 1)
@@ -235,7 +236,7 @@ class NyuMatSource:
                                  f"for split {split!r}; or use split 'all')")
             self.indices = _mat_vector(sp, "trainNdxs" if split == "train" else "testNdxs")
             if self.indices.size == 0 or self.indices.min() < 1 or self.indices.max() > n:
-                raise UsageError(f"splits {sp}: indices outside 1..{n} (they are 1-based)")
+                raise DataError(f"splits {sp}: indices outside 1..{n} (they are 1-based)")
         self._file: Any = None
 
     def __len__(self) -> int:
@@ -358,8 +359,8 @@ class PairSource:
         rgb = read_rgb(rgb_path)
         depth = read_depth_file(depth_path, self.depth_format)
         if depth.shape != rgb.shape[:2]:
-            raise UsageError(f"pair {key}: image {rgb.shape[1]}x{rgb.shape[0]} and depth "
-                             f"{depth.shape[1]}x{depth.shape[0]} differ in size")
+            raise DataError(f"pair {key}: image {rgb.shape[1]}x{rgb.shape[0]} and depth "
+                            f"{depth.shape[1]}x{depth.shape[0]} differ in size")
         return DepthSample(rgb=rgb, depth=depth, valid=valid_depth(depth), key=key)
 
 

@@ -5,7 +5,7 @@ Run folder layout::
     RUN/losses.csv                    epoch, step, losses, learning rates (one row per log_every steps)
     RUN/losses.png                    loss curves (redrawn every epoch)
     RUN/samples/epoch_NNNN.png        RGB | GT depth | predicted depth | ROI, one row per sample frame
-    RUN/checkpoints/latest.pt         full state, written atomically (tmp + os.replace)
+    RUN/checkpoints/latest.pt         full state, written atomically (training.checkpoints)
     RUN/checkpoints/epoch_NNNN.pt     every save_epoch_freq epochs
     RUN/config.json                   the resolved config and depth encoding
 
@@ -31,11 +31,17 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader
 
+from synthgen.dataset.format import write_json, write_png, write_text
+from synthgen.errors import UsageError
+
+from .checkpoints import checkpoint_config, latest_checkpoint, read_checkpoint
 from .config import TrainConfig
 from .data import DepthDataset, collate, epoch_batches
 from .encoding import DepthEncoding
-from .errors import UsageError
-from .models import Pix2PixModel, read_checkpoint
+from .finetune import finetune_config, load_pretrained
+from .metrics import json_safe
+from .models import Pix2PixModel
+from .realdata import open_source
 from .viz import colourize_depth, make_grid, mask_to_rgb, plot_losses
 
 #: Fields that may differ between a checkpoint's config and a resumed run (they
@@ -72,25 +78,6 @@ class TrainResult:
     losses: dict[str, float]
 
 
-def latest_checkpoint(run_dir: str | os.PathLike) -> Path:
-    """``RUN/checkpoints/latest.pt``."""
-    return Path(run_dir) / "checkpoints" / "latest.pt"
-
-
-def peek_config(checkpoint: str | os.PathLike) -> TrainConfig:
-    """The config stored in a checkpoint (memory-mapped load: cheap for large files)."""
-    path = Path(checkpoint)
-    if not path.is_file():
-        raise UsageError(f"checkpoint {path}: no such file")
-    try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=True, mmap=True)
-        return TrainConfig.from_dict(ckpt["config"], f"{path} config")
-    except UsageError:
-        raise
-    except Exception:
-        return TrainConfig.from_dict(read_checkpoint(path)["config"], f"{path} config")
-
-
 # ----------------------------------------------------------------------------- RNG state
 
 def get_rng_state() -> dict[str, Any]:
@@ -124,12 +111,6 @@ def seed_everything(seed: int) -> None:
 
 # ----------------------------------------------------------------------------- logging
 
-def _write_text_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def _reset_csv(path: Path, keep_until_step: int | None) -> None:
     """Start ``losses.csv`` (header only) or, on resume, drop rows logged after the checkpoint."""
     rows: list[dict[str, str]] = []
@@ -140,7 +121,7 @@ def _reset_csv(path: Path, keep_until_step: int | None) -> None:
     w = csv.DictWriter(buf, CSV_COLUMNS, lineterminator="\n")
     w.writeheader()
     w.writerows(rows)
-    _write_text_atomic(path, buf.getvalue())
+    write_text(path, buf.getvalue())
 
 
 def _append_csv(path: Path, row: dict[str, Any]) -> None:
@@ -213,12 +194,10 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
     UsageError
         Bad data folder, existing run without ``resume``, missing checkpoint with
         it, or a config incompatible with the checkpoint - all before writing.
+    DataError
+        A checkpoint (``resume``, ``init_from``) or data file that is corrupt or foreign.
     """
     from tqdm import tqdm
-    from synthgen.dataset.format import write_png
-
-    from .finetune import finetune_config, load_pretrained
-    from .realdata import open_source
 
     out = Path(out)
     ckpt_path = latest_checkpoint(out)
@@ -233,7 +212,7 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
         if not ckpt_path.is_file():
             raise UsageError(f"--resume: {ckpt_path} does not exist (nothing to resume)")
         ckpt = read_checkpoint(ckpt_path)
-        saved = TrainConfig.from_dict(ckpt["config"], f"{ckpt_path} config")
+        saved = checkpoint_config(ckpt, ckpt_path)
         diff = [f.name for f in fields(TrainConfig)
                 if f.name not in RESUMABLE_FIELDS | CHECKPOINT_FIELDS and getattr(saved, f.name) != getattr(cfg, f.name)]
         if diff:
@@ -282,11 +261,10 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
     (out / "samples").mkdir(exist_ok=True)
     csv_path = out / "losses.csv"
     _reset_csv(csv_path, step if resume else None)
-    from .inference import save_json_atomic
     data_kind_used = getattr(source, "kind", data_kind)
-    save_json_atomic(out / "config.json", {"config": cfg.to_dict(), "encoding": encoding.to_dict(),
-                                           "data": str(Path(data).resolve()), "data_kind": data_kind_used,
-                                           "split": split, "n_samples": len(source), "finetune": init_info})
+    write_json(out / "config.json", json_safe({"config": cfg.to_dict(), "encoding": encoding.to_dict(),
+                                               "data": str(Path(data).resolve()), "data_kind": data_kind_used,
+                                               "split": split, "n_samples": len(source), "finetune": init_info}))
 
     def checkpoint(path: Path) -> None:
         extra = {"finetune": init_info} if init_info is not None else {}

@@ -10,6 +10,8 @@ from typing import Sequence
 import cv2
 import numpy as np
 
+from synthgen.dataset.format import atomic_write
+
 INVALID_COLOUR = (40, 40, 40)
 
 
@@ -74,30 +76,36 @@ def plot_losses(csv_path: str | os.PathLike, png_path: str | os.PathLike) -> Non
     names = [k for k in rows[0] if k not in ("epoch", "step", "lr_G", "lr_D")]
     steps = np.array([float(r["step"]) for r in rows])
     series = {n: np.array([float(r[n]) for r in rows]) for n in names}
-    png_path = Path(png_path)
-    tmp = png_path.with_name(f".{png_path.stem}.tmp.png")
     try:
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-
-        fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-        for n in names:
-            ax = axes[0] if n.startswith("G_L1") else axes[1]
-            ax.plot(steps, series[n], label=n, linewidth=1)
-        axes[0].set_title("generator L1 (x lambda_l1)")
-        axes[1].set_title("GAN losses")
-        for ax in axes:
-            ax.set_xlabel("step")
-            ax.legend()
-            ax.grid(alpha=0.3)
-        fig.tight_layout()
-        fig.savefig(tmp, dpi=90)
-        plt.close(fig)
     except ImportError:
-        _plot_pil(steps, series, tmp)
-    os.replace(tmp, png_path)
+        atomic_write(png_path, lambda tmp: _plot_pil(steps, series, Path(tmp)), ".png")
+        return
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for n in names:
+        ax = axes[0] if n.startswith("G_L1") else axes[1]
+        ax.plot(steps, series[n], label=n, linewidth=1)
+    axes[0].set_title("generator L1 (x lambda_l1)")
+    axes[1].set_title("GAN losses")
+    for ax in axes:
+        ax.set_xlabel("step")
+        ax.legend()
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    save_figure(fig, png_path, dpi=90)
+
+
+def save_figure(fig, path: str | os.PathLike, dpi: int = 90) -> None:
+    """Save a matplotlib figure as PNG atomically (synthgen's atomic writer), then close it."""
+    import matplotlib.pyplot as plt
+
+    try:
+        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"), ".png")
+    finally:
+        plt.close(fig)
 
 
 def _plot_pil(steps: np.ndarray, series: dict[str, np.ndarray], path: Path) -> None:
@@ -115,4 +123,4 @@ def _plot_pil(steps: np.ndarray, series: dict[str, np.ndarray], path: Path) -> N
         if len(pts) > 1:
             draw.line(pts, fill=colours[i % len(colours)], width=1)
         draw.text((m + 150 * i, 10), f"{name} [{lo:.3g}, {hi:.3g}]", fill=colours[i % len(colours)])
-    img.save(path)
+    img.save(path, format="PNG")

@@ -1,4 +1,4 @@
-"""CLI: bad input gives `error: ...` and exit 2 before writing; a train/evaluate/predict smoke run."""
+"""CLI: bad input gives one line `<prog> <command>: error: ...` and exit 2 before writing; a smoke run."""
 
 import json
 import subprocess
@@ -13,10 +13,10 @@ from training.cli import main
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _err(capsys, argv):
-    assert main(argv) == 2
+def _err(capsys, argv, entry=main, prog="python -m training"):
+    assert entry(argv) == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith("error: ") and "\n" not in err
+    assert err.startswith(f"{prog} {argv[0]}: error: ") and "\n" not in err, err
     return err
 
 
@@ -44,11 +44,52 @@ def test_bad_inputs(tmp_path, capsys, fake_data):
 def test_module_entry_point_exit_status(tmp_path):
     r = subprocess.run([sys.executable, "-m", "training", "train", "--data", str(tmp_path / "nope"),
                         "--out", str(tmp_path / "o")], cwd=ROOT, capture_output=True, text=True)
-    assert r.returncode == 2 and r.stderr.startswith("error: data ") and not (tmp_path / "o").exists()
+    assert r.returncode == 2 and not (tmp_path / "o").exists()
+    assert r.stderr.startswith("python -m training train: error: data ") and r.stderr.count("\n") == 1, r.stderr
+
+
+def test_synthgen_cli_errors(tmp_path, capsys, fake_data):
+    """``synthgen train|evaluate|predict``: the same one line, prefixed ``synthgen <command>``, exit 2."""
+    from synthgen.cli import main as synthgen_main
+
+    out = tmp_path / "out"
+    assert "no such directory" in _err(capsys, ["train", "--data", str(tmp_path / "nope"), "--out", str(out)],
+                                       synthgen_main, "synthgen")
+    assert "nothing to resume" in _err(capsys, ["train", "--data", str(fake_data), "--out", str(out), "--resume"],
+                                       synthgen_main, "synthgen")
+    assert "no such file" in _err(capsys, ["predict", "--checkpoint", str(tmp_path / "x.pt"), "a.png",
+                                           "--out", str(out)], synthgen_main, "synthgen")
+    pytest.importorskip("torch")
+    junk = tmp_path / "junk.pt"
+    junk.write_bytes(b"not a checkpoint")  # a DataError (a file that breaks its format): also exit 2
+    assert "not a readable checkpoint" in _err(capsys, ["evaluate", "--checkpoint", str(junk), "--data",
+                                                        str(fake_data)], synthgen_main, "synthgen")
+    assert not out.exists()
+
+
+def test_errors_are_synthgen_errors(tmp_path):
+    """Library code raises synthgen.errors classes (never SystemExit); checkpoints exit 2 as DataError."""
+    from synthgen.errors import DataError, UsageError
+    from training.config import load_config
+
+    with pytest.raises(UsageError) as e:
+        load_config("tiny", bogus=1)
+    assert not isinstance(e.value, SystemExit) and e.value.exit_code == 2
+    pytest.importorskip("torch")
+    from training.checkpoints import peek_config, read_checkpoint
+
+    junk = tmp_path / "junk.pt"
+    junk.write_bytes(b"not a checkpoint")
+    for fn in (read_checkpoint, peek_config):
+        with pytest.raises(DataError, match="not a readable checkpoint"):
+            fn(junk)
+        with pytest.raises(UsageError, match="no such file"):
+            fn(tmp_path / "missing.pt")
 
 
 def test_torch_free_imports():
-    code = ("import sys, synthgen, training, training.cli, training.config, training.metrics, training.encoding;"
+    code = ("import sys, synthgen, training, training.cli, training.config, training.metrics, training.encoding,"
+            " training.checkpoints, training.finetune;"
             "import argparse; training.cli.build_parser(); assert 'torch' not in sys.modules, 'torch imported'")
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

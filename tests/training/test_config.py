@@ -3,7 +3,7 @@
 import pytest
 
 from training.config import CONFIG_DIR, TrainConfig, load_config, parse_override
-from training.errors import UsageError
+from synthgen.errors import UsageError
 
 
 def test_bundled_configs_load():
@@ -25,7 +25,7 @@ def test_unknown_key_rejected(tmp_path):
     p.write_text("size = 64\nlamda_l1 = 10\n")
     with pytest.raises(UsageError, match="unknown config key.*'lamda_l1'") as e:
         load_config(p)
-    assert str(p) in str(e.value) and e.value.code == 2
+    assert str(p) in str(e.value) and e.value.exit_code == 2
 
 
 def test_wrong_type_and_value_rejected(tmp_path):

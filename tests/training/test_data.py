@@ -10,7 +10,7 @@ from synthgen import open_dataset  # noqa: E402
 from training.data import (DepthDataset, DepthSample, SynthgenSource, epoch_batches,  # noqa: E402
                            resize_sample)
 from training.encoding import DepthEncoding  # noqa: E402
-from training.errors import UsageError  # noqa: E402
+from synthgen.errors import UsageError  # noqa: E402
 
 
 def test_items(fake_data):

@@ -86,7 +86,7 @@ def test_transfer_bad_input(exp_data, tmp_path, capsys):
     for argv, msg in cases:
         assert main(argv) == 2
         err = capsys.readouterr().err.strip()
-        assert err.startswith("error: ") and msg in err and "\n" not in err, err
+        assert err.startswith("python -m training experiment: error: ") and msg in err and "\n" not in err, err
     assert not out.exists()
     out.mkdir()
     (out / "x").write_text("taken")

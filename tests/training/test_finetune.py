@@ -6,14 +6,15 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
+from synthgen.errors import UsageError  # noqa: E402
+from training.checkpoints import read_checkpoint  # noqa: E402
 from training.cli import main  # noqa: E402
 from training.config import load_config  # noqa: E402
 from training.data import DepthDataset, SynthgenSource  # noqa: E402
 from training.encoding import DepthEncoding  # noqa: E402
-from training.errors import UsageError  # noqa: E402
 from training.finetune import finetune_config, load_pretrained, output_affine  # noqa: E402
 from training.inference import Predictor  # noqa: E402
-from training.models import Pix2PixModel, read_checkpoint  # noqa: E402
+from training.models import Pix2PixModel  # noqa: E402
 from training.train import train  # noqa: E402
 
 
@@ -120,7 +121,7 @@ def test_cli_finetune_and_errors(pretrained, real_pairs, tmp_path, capsys):
                       (["--init-from", str(pretrained), "--config", "tiny", "--set", "ngf=8"], "architecture")):
         assert main(["train", "--data", str(real_pairs), "--out", str(tmp_path / "bad"), *argv]) == 2
         err = capsys.readouterr().err.strip()
-        assert err.startswith("error: ") and msg in err and "\n" not in err
+        assert err.startswith("python -m training train: error: ") and msg in err and "\n" not in err
     assert not (tmp_path / "bad").exists()
 
 

@@ -8,7 +8,7 @@ torch = pytest.importorskip("torch")
 
 from training.data import DepthDataset  # noqa: E402
 from training.encoding import DepthEncoding  # noqa: E402
-from training.errors import UsageError  # noqa: E402
+from synthgen.errors import DataError, UsageError  # noqa: E402
 from training.realdata import (NyuMatSource, PairSource, decode_depth, detect_kind, nyu_mini,  # noqa: E402
                                open_source)
 
@@ -57,14 +57,14 @@ def test_nyu_mat_errors(tmp_path):
     rgb, depth = _nyu_arrays()
     mat = tmp_path / "a.mat"
     _write_nyu_mat(mat, rgb, depth, train=(0, 1))
-    with pytest.raises(UsageError, match="1-based"):
+    with pytest.raises(DataError, match="1-based"):
         NyuMatSource(mat, "train")
     (tmp_path / "splits.mat").unlink()
     with pytest.raises(UsageError, match="splits.mat"):
         NyuMatSource(mat, "test")
     bad = tmp_path / "b.mat"
     bad.write_bytes(b"MATLAB 5.0 MAT-file")
-    with pytest.raises(UsageError, match="HDF5"):
+    with pytest.raises(DataError, match="HDF5"):
         NyuMatSource(bad)
 
 

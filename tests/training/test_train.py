@@ -7,8 +7,9 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from training.config import load_config  # noqa: E402
-from training.errors import UsageError  # noqa: E402
-from training.train import latest_checkpoint, train  # noqa: E402
+from synthgen.errors import UsageError  # noqa: E402
+from training.checkpoints import latest_checkpoint  # noqa: E402
+from training.train import train  # noqa: E402
 
 
 class Interrupt(Exception):
