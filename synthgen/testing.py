@@ -19,6 +19,7 @@ import trimesh
 
 from synthgen.dataset import format as fmt
 from synthgen.core.camera import Camera
+from synthgen.core.labels import JOINT_NAMES, JOINT_VISIBILITY
 from synthgen.core.geometry import MeshPart, color_mesh
 from synthgen.scene.model import PersonGeometry, Scene
 from synthgen.core.timeofday import Site
@@ -155,20 +156,14 @@ def write_fake_dataset(root: str | os.PathLike, sequences: int = 2, frames: int 
     Sequence ``s`` is at hour ``hours[s % len(hours)]`` (periods day/twilight/night for the
     default hours).  Each frame has ``people`` visible people plus one invisible person
     (id ``people + 1``).  ``visible_fraction`` adds that field; ``joints`` adds
-    ``joints_2d`` for :data:`synthgen.assets.humans.JOINT_NAMES` (visible / occluded / outside in
+    ``joints_2d`` for :data:`synthgen.core.labels.JOINT_NAMES` (visible / occluded / outside in
     turn; all outside for the invisible person).
     """
     root = Path(root)
     write_header(root, width, height, fps=fps, roi_max_depth=roi_max_depth, crowd=people + 1,
                  sequences=sequences, frames=frames)
     periods = {12.0: "day", 20.5: "twilight", 23.0: "night"}
-    from synthgen.dataset.verify import JOINT_VISIBILITY
-
-    n_joints = 0
-    if joints:
-        from synthgen.assets.humans import JOINT_NAMES
-
-        n_joints = len(JOINT_NAMES)
+    n_joints = len(JOINT_NAMES) if joints else 0
     for s in range(sequences):
         hour = float(hours[s % len(hours)])
         for f in range(frames):

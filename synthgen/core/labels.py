@@ -1,4 +1,5 @@
-"""The semantic class map written to ``dataset.json`` and used by every pass."""
+"""Format constants shared by every pass: the semantic class map written to ``dataset.json``
+and the joint names and visibility values of ``joints_2d``."""
 
 from __future__ import annotations
 
@@ -26,3 +27,36 @@ def class_id(name: str) -> int:
         return CLASS_IDS[name]
     except KeyError:
         raise KeyError(f"unknown semantic class {name!r}; known: {', '.join(CLASS_NAMES)}") from None
+
+
+#: Named body joints, in the order of ``PersonMesh.joints`` and of every ``joints_2d``
+#: list in a dataset (the COCO export numbers keypoints in this order).  Extras go at the
+#: end so that existing indices keep their meaning.
+JOINT_NAMES: tuple[str, ...] = (
+    "head_top",
+    "head",
+    "neck",
+    "left_shoulder",
+    "right_shoulder",
+    "left_elbow",
+    "right_elbow",
+    "left_wrist",
+    "right_wrist",
+    "left_hip",
+    "right_hip",
+    "left_knee",
+    "right_knee",
+    "left_ankle",
+    "right_ankle",
+    "pelvis",
+    "left_toe",
+    "right_toe",
+    # appended extras
+    "left_hand",
+    "right_hand",
+    "left_heel",
+    "right_heel",
+)
+
+#: Visibility values of a ``joints_2d`` entry ``[x, y, visibility]``.
+JOINT_VISIBILITY: tuple[str, ...] = ("visible", "occluded", "outside")

@@ -40,7 +40,7 @@ import numpy as np
 from synthgen.dataset import format as fmt
 
 #: Visibility values of a ``joints_2d`` entry.
-JOINT_VISIBILITY = ("visible", "occluded", "outside")
+from synthgen.core.labels import JOINT_VISIBILITY  # noqa: E402  (re-exported for callers of verify)
 _DETAIL = 4  # how many offending people to name in one message
 
 

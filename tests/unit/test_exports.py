@@ -27,7 +27,7 @@ def test_coco_masks_boxes_and_keypoints(dataset, tmp_path):
     from pycocotools import mask as mask_utils
     from pycocotools.coco import COCO
 
-    from synthgen.assets.humans import JOINT_NAMES
+    from synthgen.core.labels import JOINT_NAMES
 
     result = export("coco", dataset, tmp_path / "coco")
     assert result.frames == 6 and result.details["annotations"] == 12

@@ -13,7 +13,7 @@ Layout::
   ``visible_fraction`` when the metadata has it;
 * images carry extra fields ``sequence``, ``frame``, ``time_of_day``, ``period``;
 * when people entries have ``joints_2d`` (``[u, v, visibility]`` per joint of
-  :data:`synthgen.assets.humans.JOINT_NAMES`), annotations get ``keypoints``
+  :data:`synthgen.core.labels.JOINT_NAMES`), annotations get ``keypoints``
   (``visible`` -> v=2, ``occluded`` -> 1, ``outside`` -> 0 with x = y = 0) and
   ``num_keypoints``, and the category gets ``keypoints`` and ``skeleton``.  COCO
   puts pixel centres at half-integers, synthgen at integers, so x = u + 0.5, y = v + 0.5.
@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from pycocotools import mask as mask_utils
 
+from synthgen.core.labels import JOINT_NAMES
 from synthgen.dataset import format as fmt
 from synthgen.tools.exports import ExportError, ExportOptions, ExportResult, frame_stem, iter_frames, place_file
 
@@ -51,13 +52,6 @@ SKELETON_NAMES: tuple[tuple[str, str], ...] = (
     ("right_hip", "right_knee"), ("right_knee", "right_ankle"), ("right_ankle", "right_heel"),
     ("right_ankle", "right_toe"),
 )
-
-
-def joint_names() -> tuple[str, ...]:
-    """The joint order of ``joints_2d`` (imported lazily: ``synthgen.assets.humans`` pulls in trimesh)."""
-    from synthgen.assets.humans import JOINT_NAMES
-
-    return tuple(JOINT_NAMES)
 
 
 def skeleton(names: tuple[str, ...]) -> list[list[int]]:
@@ -81,7 +75,7 @@ def coco_keypoints(joints: Any, names: tuple[str, ...], where: str) -> tuple[lis
             raise ExportError(f"{where}: joints_2d lacks {missing[:5]}")
         joints = [joints[n] for n in names]
     if len(joints) != len(names):
-        raise ExportError(f"{where}: joints_2d has {len(joints)} joints, synthgen.assets.humans.JOINT_NAMES "
+        raise ExportError(f"{where}: joints_2d has {len(joints)} joints, synthgen.core.labels.JOINT_NAMES "
                           f"{len(names)}")
     flat: list[float] = []
     labelled = 0
@@ -136,7 +130,7 @@ def export(ds, out: Path, options: ExportOptions) -> ExportResult:
                 if "visible_fraction" in p:
                     ann["visible_fraction"] = p["visible_fraction"]
                 if p.get("joints_2d") is not None:
-                    names = names or joint_names()
+                    names = names or tuple(JOINT_NAMES)
                     ann["keypoints"], ann["num_keypoints"] = coco_keypoints(
                         p["joints_2d"], names, f"{frame.path('meta')} person {pid}")
                     n_kp += 1
