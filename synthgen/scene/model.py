@@ -23,7 +23,6 @@ from synthgen.core.camera import Camera
 from synthgen.core.geometry import LightSpec, MeshPart, color_mesh, concatenate, merge_parts
 from synthgen.core.polygons import points_in_polygon
 from synthgen.core.timeofday import Site, period
-from synthgen.errors import UsageError
 
 SCENE_VERSION = 1
 
@@ -200,10 +199,8 @@ def build_environment(preset: dict, seed: int) -> Environment:
     lights: list[LightSpec] = []
     footprints: list[np.ndarray] = []
     for i, spec in enumerate(preset.get("props", [])):
-        try:
-            geometry = props.build_prop(spec, np.random.default_rng([seed, 3, i]))
-        except UsageError as exc:
-            raise UsageError(f"preset {preset.get('name')}: props[{i}]: {exc}") from None
+        geometry = props.build_prop(spec, np.random.default_rng([seed, 3, i]),
+                                    where=f"preset {preset.get('name')}: props[{i}]")
         parts.extend(geometry.parts)
         lights.extend(geometry.lights)
         footprints.extend(geometry.footprints)

@@ -1,63 +1,69 @@
-"""Scene presets: one TOML file each in ``scenes/``.
+"""Loading scene presets: one TOML file each in ``scenes/`` (see ``docs/presets.md``).
 
 A preset declares the environment (ground, props, scattered props), the
 walkable polygons where people stand, goals (gates, stage, stalls) that
-queues and walkers head for, camera ranges and crowd defaults.  See
-``docs/presets.md`` for the schema.
+queues and walkers head for, camera ranges and crowd defaults.
+
+:func:`load_preset` parses the file against the typed schema
+(:mod:`synthgen.scene.schema`) and the prop registry, so any unknown key or
+wrong type, at any level, is one :class:`~synthgen.errors.UsageError` line
+naming the file and the key path, before anything is rendered.
 """
 
 from __future__ import annotations
 
 import tomllib
-from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from synthgen.assets.props import validate_prop, validate_scatter
 from synthgen.errors import UsageError
+from synthgen.scene.catalog import available_presets, preset_path
+from synthgen.scene.schema import Preset, parse
 
-#: Presets shipped with synthgen.
-PRESET_DIR = Path(__file__).resolve().parents[2] / "scenes"
-
-
-def available_presets() -> list[str]:
-    """Names of the shipped presets."""
-    return sorted(p.stem for p in PRESET_DIR.glob("*.toml"))
+__all__ = ["available_presets", "load_preset", "parse_preset", "preset_path"]
 
 
-def preset_path(name: str) -> Path:
-    """Resolve a preset name or path; raises :class:`UsageError` for unknown names."""
-    candidate = Path(name)
-    if candidate.suffix == ".toml" and candidate.is_file():
-        return candidate
-    path = PRESET_DIR / f"{name}.toml"
-    if not path.is_file():
-        known = ", ".join(available_presets()) or "none found"
-        raise UsageError(f"--scene {name!r}: unknown preset (known: {known})")
-    return path
+def parse_preset(table: dict[str, Any], where: str) -> Preset:
+    """Check a preset table and return it as a typed :class:`~synthgen.scene.schema.Preset`.
+
+    ``where`` prefixes every error message (e.g. ``"preset scenes/plaza.toml"``).
+    """
+    preset = parse(Preset, table, where)
+    for i, spec in enumerate(preset.props):
+        validate_prop(spec, f"{where}: props[{i}]")
+    for i, spec in enumerate(preset.scatter):
+        validate_scatter(spec, f"{where}: scatter[{i}]")
+    return preset
 
 
 def load_preset(name: str) -> dict[str, Any]:
-    """Load and check a preset; raises :class:`UsageError` with a one-line message."""
+    """Load and check the preset ``name`` (a shipped name or a ``.toml`` path).
+
+    Returns
+    -------
+    dict
+        The preset table as written in the file, with the ``name`` (default: the
+        file's stem), ``props``, ``scatter``, ``goals`` and ``crowd`` keys always
+        present.  It is what a scene saves in ``scene.json``; the typed view of
+        the same data is :func:`parse_preset`.
+
+    Raises
+    ------
+    UsageError
+        Unknown preset, invalid TOML, or any key or value the schema refuses.
+    """
     path = preset_path(name)
     try:
         with open(path, "rb") as f:
-            preset = tomllib.load(f)
+            table = tomllib.load(f)
     except tomllib.TOMLDecodeError as exc:
         raise UsageError(f"preset {path}: invalid TOML ({exc})") from None
-    preset.setdefault("name", path.stem)
-    for key in ("ground", "walkable", "camera"):
-        if key not in preset:
-            raise UsageError(f"preset {path}: missing [{key}]")
-    for i, area in enumerate(preset["walkable"]):
-        poly = np.asarray(area.get("polygon", []), dtype=float)
-        if poly.ndim != 2 or poly.shape[0] < 3 or poly.shape[1] != 2:
-            raise UsageError(f"preset {path}: walkable[{i}].polygon needs at least 3 [x, y] points")
-    if "target" not in preset["camera"]:
-        raise UsageError(f"preset {path}: [camera] needs a target polygon")
-    preset.setdefault("props", [])
-    preset.setdefault("scatter", [])
-    preset.setdefault("goals", [])
-    preset.setdefault("crowd", {})
-    preset["_path"] = str(path)
-    return preset
+    except OSError as exc:
+        raise UsageError(f"preset {path}: cannot read ({exc.strerror})") from None
+    table.setdefault("name", path.stem)
+    parse_preset(table, f"preset {path}")
+    for key in ("props", "scatter", "goals"):
+        table.setdefault(key, [])
+    table.setdefault("crowd", {})
+    table["_path"] = str(path)
+    return table

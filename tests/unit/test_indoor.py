@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import synthgen.core.camera
-from synthgen.core.polygons import points_in_polygon
+from synthgen.core.polygons import points_in_polygon, polygon_area, polygons_intersect
 from synthgen.scene.presets import load_preset
-from synthgen.assets.props import build_prop, polygon_area, polygons_intersect
+from synthgen.assets.props import build_prop
 from synthgen.scene.model import GROUND_COLORS, build_environment
 from synthgen.scene.sampling import expand_preset
 

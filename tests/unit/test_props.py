@@ -1,4 +1,4 @@
-"""Tests for synthgen.assets.props and the scene presets that use it."""
+"""Tests for synthgen.assets.props (the prop registry, builders, scatter) and the scene presets that use it."""
 
 from __future__ import annotations
 
@@ -8,19 +8,25 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from synthgen.core.labels import CLASS_NAMES
-from synthgen.core.geometry import MATERIALS, LightSpec
 from synthgen.assets.props import (
+    INDOOR_KINDS,
+    POINT_KINDS,
     PROP_KINDS,
+    SEGMENT_KINDS,
     PropGeometry,
     build_prop,
-    point_in_polygon,
-    polygon_area,
-    polygons_intersect,
+    prop_kind,
+    register_prop,
     scatter_specs,
+    validate_prop,
+    validate_scatter,
 )
+from synthgen.core.geometry import MATERIALS, LightSpec
+from synthgen.core.labels import CLASS_NAMES
+from synthgen.core.polygons import points_in_polygon, polygon_area, polygons_intersect
+from synthgen.errors import UsageError
 
-SCENES = Path(__file__).resolve().parents[1] / "scenes"
+SCENES = Path(__file__).resolve().parents[2] / "scenes"
 PRESETS = ("festival_entrance", "plaza")
 
 SPECS = {
@@ -145,7 +151,7 @@ def _assert_footprints_cover_base(kind, geo):
     inside = np.zeros(len(base), bool)
     for fp in geo.footprints:
         c = fp.mean(0)
-        inside |= point_in_polygon(base, c + (fp - c) + np.sign(fp - c) * 0.02)  # 2 cm tolerance
+        inside |= points_in_polygon(base, c + (fp - c) + np.sign(fp - c) * 0.02)  # 2 cm tolerance
     assert inside.all(), f"{kind}: {np.count_nonzero(~inside)} ground vertices outside footprints, e.g. {base[~inside][:3]}"
 
 
@@ -159,7 +165,7 @@ def test_point_prop_footprint_contains_position():
         if "position" not in spec or kind == "gate":  # the gate's centre is the open passage
             continue
         geo = build_prop(spec, np.random.default_rng(0))
-        assert any(point_in_polygon(spec["position"], fp)[0] for fp in geo.footprints), kind
+        assert any(points_in_polygon(spec["position"], fp)[0] for fp in geo.footprints), kind
 
 
 @pytest.mark.parametrize("kind", sorted(SPECS))
@@ -207,21 +213,21 @@ def test_gate_lanes_extend_towards_minus_y():
         ({"kind": "spaceship", "position": [0, 0]}, r"props\[4\] \(spaceship\).*unknown prop kind"),
         ({"position": [0, 0]}, r"missing required key 'kind'"),
         ({"kind": "tent"}, r"props\[4\] \(tent\).*missing required key 'position'"),
-        ({"kind": "tent", "position": [0, 0], "size": [3, 3]}, r"'size' must be a list of 3"),
-        ({"kind": "tent", "position": [0, 0], "size": [3, -3, 3]}, r"'size' must be >="),
-        ({"kind": "tree", "position": [0, "a"]}, r"'position' must be a number"),
+        ({"kind": "tent", "position": [0, 0], "size": [3, 3]}, r"props\[4\] \(tent\)\.size must be a list of 3 numbers, got \[3, 3\]"),
+        ({"kind": "tent", "position": [0, 0], "size": [3, -3, 3]}, r"\(tent\)\.size\[1\] must be >= 1\.0, got -3"),
+        ({"kind": "tree", "position": [0, "a"]}, r"\(tree\)\.position\[1\] must be a number, got 'a'"),
         ({"kind": "crowd_barrier", "start": [0, 0]}, r"missing required key 'end'"),
-        ({"kind": "fence", "points": [[0, 0]]}, r"at least 2"),
+        ({"kind": "fence", "points": [[0, 0]]}, r"\.points must be a list of at least 2"),
         ({"kind": "fence", "start": [0, 0], "end": [0, 0.1]}, r"shorter than"),
         ({"kind": "gate", "position": [0, 0]}, r"missing required key 'width'"),
-        ({"kind": "gate", "position": [0, 0], "width": 8, "lanes": 2.5}, r"'lanes' must be an integer"),
-        ({"kind": "lamp_post", "position": [0, 0], "color": [2, 0, 0]}, r"'color' must be <="),
-        ({"kind": "food_stall", "position": [0, 0], "style": "boat"}, r"'style' must be one of"),
-        ({"kind": "tree", "position": [0, 0], "height": float("nan")}, r"'height' must be finite"),
+        ({"kind": "gate", "position": [0, 0], "width": 8, "lanes": 2.5}, r"\(gate\)\.lanes must be an integer in 1\.\.20, got 2\.5"),
+        ({"kind": "lamp_post", "position": [0, 0], "color": [2, 0, 0]}, r"\(lamp_post\)\.color\[0\] must be <= 1\.0, got 2"),
+        ({"kind": "food_stall", "position": [0, 0], "style": "boat"}, r"\(food_stall\)\.style must be one of truck, stall, got 'boat'"),
+        ({"kind": "tree", "position": [0, 0], "height": float("nan")}, r"\(tree\)\.height must be finite"),
     ],
 )
 def test_bad_specs_raise(spec, match):
-    with pytest.raises(ValueError, match=match) as info:
+    with pytest.raises(UsageError, match=match) as info:
         build_prop(spec, np.random.default_rng(0), index=4)
     assert "\n" not in str(info.value)
 
@@ -233,7 +239,7 @@ def test_scatter_specs():
     b = scatter_specs(sc, np.random.default_rng(5))
     assert a == b and len(a) == 10
     pos = np.array([s["position"] for s in a])
-    assert point_in_polygon(pos, region).all()
+    assert points_in_polygon(pos, region).all()
     d = np.linalg.norm(pos[:, None] - pos[None], axis=-1) + np.eye(len(pos)) * 1e9
     assert d.min() >= 4.0
     for s in a:
@@ -243,11 +249,11 @@ def test_scatter_specs():
                            "size": [[10, 20], [8, 12], [6, 30]]}, np.random.default_rng(0))
     for s in sized:
         assert 10 <= s["size"][0] <= 20 and 6 <= s["size"][2] <= 30
-    with pytest.raises(ValueError, match="region"):
+    with pytest.raises(UsageError, match="region"):
         scatter_specs({"kind": "tree", "count": 3, "region": [[0, 0], [1, 1]]}, np.random.default_rng(0))
-    with pytest.raises(ValueError, match="point prop"):
+    with pytest.raises(UsageError, match="point prop"):
         scatter_specs({"kind": "fence", "count": 3, "region": region}, np.random.default_rng(0))
-    with pytest.raises(ValueError, match="count"):
+    with pytest.raises(UsageError, match="count"):
         scatter_specs({"kind": "tree", "region": region}, np.random.default_rng(0))
 
 
@@ -304,7 +310,7 @@ def test_preset_camera_target_inside_walkable(preset):
     name, cfg, _ = preset
     target = np.asarray(cfg["camera"]["target"], float)
     for p in np.vstack([target, target.mean(0)]):
-        assert any(point_in_polygon(p, w["polygon"])[0] for w in cfg["walkable"]), f"{name}: target point {p} not walkable"
+        assert any(points_in_polygon(p, w["polygon"])[0] for w in cfg["walkable"]), f"{name}: target point {p} not walkable"
 
 
 def test_preset_goals_on_ground(preset):
@@ -383,8 +389,6 @@ def indoor(request) -> tuple[str, dict, list[PropGeometry]]:
 
 
 def test_indoor_kinds_registered():
-    from synthgen.assets.props import INDOOR_KINDS, POINT_KINDS
-
     assert set(INDOOR_KINDS) == set(INDOOR_SPECS) and set(INDOOR_KINDS) <= set(POINT_KINDS)
 
 
@@ -471,7 +475,7 @@ def test_indoor_footprints(indoor):
             continue
         _assert_footprints_cover_base(kind, geo)
         if kind != "room":
-            assert any(point_in_polygon(spec["position"], fp)[0] for fp in geo.footprints), kind
+            assert any(points_in_polygon(spec["position"], fp)[0] for fp in geo.footprints), kind
 
 
 def test_room_footprints_are_wall_strips():
@@ -489,7 +493,7 @@ def test_room_footprints_are_wall_strips():
     inner = np.array([[-w / 2 + 0.05, -d / 2 + 0.05], [w / 2 - 0.05, -d / 2 + 0.05],
                       [w / 2 - 0.05, d / 2 - 0.05], [-w / 2 + 0.05, d / 2 - 0.05]]) @ rot.T + spec["position"]
     assert not any(polygons_intersect(inner, fp) for fp in geo.footprints)
-    assert not any(point_in_polygon(spec["position"], fp)[0] for fp in geo.footprints)
+    assert not any(points_in_polygon(spec["position"], fp)[0] for fp in geo.footprints)
     # closed: the shell covers the interior outline from the floor to the ceiling
     walls = [p for p in geo.parts if (p.semantic, p.material) == ("building", "matte")][0]
     v = (np.asarray(walls.mesh.vertices)[:, :2] - spec["position"]) @ rot
@@ -524,24 +528,25 @@ def test_indoor_yaw_puts_back_on_the_wall():
 @pytest.mark.parametrize(
     "spec, match",
     [
-        ({"kind": "room", "position": [0, 0], "size": [5, 4]}, r"'size' must be a list of 3"),
-        ({"kind": "room", "position": [0, 0], "door_wall": "ceiling"}, r"'door_wall' must be one of"),
+        ({"kind": "room", "position": [0, 0], "size": [5, 4]}, r"\(room\)\.size must be a list of 3"),
+        ({"kind": "room", "position": [0, 0], "size": [4, 4, 7]}, r"\(room\)\.size\[2\] must be <= 6\.0"),
+        ({"kind": "room", "position": [0, 0], "door_wall": "ceiling"}, r"\(room\)\.door_wall must be one of"),
         ({"kind": "room", "position": [0, 0], "size": [4, 4, 2.8], "door_offset": 3.0}, r"door_offset"),
         ({"kind": "room", "position": [0, 0], "size": [4, 4, 2.8], "windows": [{"wall": "back", "offset": 1.9}]}, r"does not fit"),
-        ({"kind": "room", "position": [0, 0], "windows": [{"wall": "roof", "offset": 0.0}]}, r"'wall' must be one of"),
-        ({"kind": "room", "position": [0, 0], "lights": 9}, r"'lights' must be an integer"),
+        ({"kind": "room", "position": [0, 0], "windows": [{"wall": "roof", "offset": 0.0}]}, r"\(room\)\.windows\[0\]\.wall must be one of front, right, back, left"),
+        ({"kind": "room", "position": [0, 0], "lights": 9}, r"\(room\)\.lights must be an integer in 0\.\.6, got 9"),
         ({"kind": "room", "position": [0, 0], "size": [4, 4, 2.8], "door_wall": "back", "door_offset": 0.0,
           "windows": [{"wall": "back", "offset": 0.3}]}, r"overlaps the door"),
-        ({"kind": "chair", "position": [0, 0], "style": "throne"}, r"'style' must be one of"),
-        ({"kind": "sofa", "position": [0, 0], "seats": 7}, r"'seats' must be an integer"),
-        ({"kind": "desk", "position": [0, 0], "monitors": 3}, r"'monitors' must be"),
-        ({"kind": "table", "position": [0, 0], "items": "yes"}, r"'items' must be true or false"),
-        ({"kind": "rug", "position": [0, 0], "size": [2.0, 1.0, 0.1]}, r"'size' must be a list of 2"),
+        ({"kind": "chair", "position": [0, 0], "style": "throne"}, r"\(chair\)\.style must be one of"),
+        ({"kind": "sofa", "position": [0, 0], "seats": 7}, r"\(sofa\)\.seats must be an integer in 1\.\.4"),
+        ({"kind": "desk", "position": [0, 0], "monitors": 3}, r"\(desk\)\.monitors must be an integer in 0\.\.2"),
+        ({"kind": "table", "position": [0, 0], "items": "yes"}, r"\(table\)\.items must be true or false, got 'yes'"),
+        ({"kind": "rug", "position": [0, 0], "size": [2.0, 1.0, 0.1]}, r"\(rug\)\.size must be a list of 2"),
         ({"kind": "plant"}, r"missing required key 'position'"),
     ],
 )
 def test_indoor_bad_specs_raise(spec, match):
-    with pytest.raises(ValueError, match=match) as info:
+    with pytest.raises(UsageError, match=match) as info:
         build_prop(spec, np.random.default_rng(0), index=2)
     assert "\n" not in str(info.value)
 
@@ -554,3 +559,125 @@ def test_indoor_scatter():
         assert 0.5 <= s["height"] <= 1.2
         geo = build_prop(s, np.random.default_rng(0))
         assert {p.semantic for p in geo.parts} == {"vegetation"}
+
+
+# ---------------------------------------------------------------- registry and strict parameters
+ALL_PRESETS = sorted(p.stem for p in SCENES.glob("*.toml"))
+WHERE = "preset scenes/x.toml: props[3]"
+
+
+def test_kinds_are_derived_from_the_registry():
+    assert len(set(PROP_KINDS)) == len(PROP_KINDS), "a kind is registered once"
+    assert PROP_KINDS == SEGMENT_KINDS + POINT_KINDS
+    assert set(SEGMENT_KINDS) == {"crowd_barrier", "fence"}
+    assert set(INDOOR_KINDS) <= set(POINT_KINDS)
+    for kind in PROP_KINDS:
+        entry = prop_kind(kind)
+        assert entry.name == kind
+        assert entry.placement == ("segment" if kind in SEGMENT_KINDS else "point")
+        assert entry.indoor == (kind in INDOOR_KINDS)
+        assert "kind" not in entry.params and all(p.doc for p in entry.params.values()), kind
+        common = ("start", "end", "points") if kind in SEGMENT_KINDS else ("position", "yaw_deg")
+        assert set(common) <= set(entry.params), kind
+
+
+def test_a_kind_cannot_be_registered_twice():
+    with pytest.raises(ValueError, match="registered twice"):
+        register_prop("tent", placement="point")(lambda spec, rng, ctx: None)
+    with pytest.raises(ValueError, match="placement"):
+        register_prop("hovercraft", placement="air")
+    assert PROP_KINDS.count("tent") == 1
+
+
+@pytest.mark.parametrize("name", ALL_PRESETS)
+def test_every_preset_table_validates(name):
+    cfg = _load(name)
+    for i, spec in enumerate(cfg.get("props", [])):
+        assert spec["kind"] in PROP_KINDS
+        validate_prop(spec, f"preset scenes/{name}.toml: props[{i}]")
+    for j, sc in enumerate(cfg.get("scatter", [])):
+        assert sc["kind"] in POINT_KINDS
+        validate_scatter(sc, f"preset scenes/{name}.toml: scatter[{j}]")
+
+
+def test_unknown_key_names_the_key_and_the_known_ones():
+    spec = {"kind": "tent", "position": [0.0, 0.0], "colour": [1.0, 0.0, 0.0]}
+    with pytest.raises(UsageError) as info:
+        validate_prop(spec, WHERE)
+    msg = str(info.value)
+    assert msg.startswith("preset scenes/x.toml: props[3] (tent): unknown key 'colour' (known: ")
+    assert "color" in msg and "stripe_color" in msg and "position" in msg and "\n" not in msg
+    with pytest.raises(UsageError, match=r"props\[3\] \(tent\): unknown key 'colour'"):
+        build_prop(spec, np.random.default_rng(0), index=3)
+
+
+def test_wrong_type_is_caught_by_validation():
+    with pytest.raises(UsageError) as info:
+        validate_prop({"kind": "tent", "position": [0.0, 0.0], "size": "big"}, WHERE)
+    assert str(info.value) == "preset scenes/x.toml: props[3] (tent).size must be a list of 3 numbers, got 'big'"
+    with pytest.raises(UsageError, match=r"\(tent\)\.striped must be true or false, got 'yes'"):
+        validate_prop({"kind": "tent", "position": [0.0, 0.0], "striped": "yes"}, WHERE)
+    with pytest.raises(UsageError, match=r"\(lamp_post\)\.arms must be an integer in 1\.\.2, got 1\.0"):
+        validate_prop({"kind": "lamp_post", "position": [0.0, 0.0], "arms": 1.0}, WHERE)
+    with pytest.raises(UsageError, match=r"\(fence\)\.points\[1\] must be a list of 2 numbers"):
+        validate_prop({"kind": "fence", "points": [[0.0, 0.0], "x"]}, WHERE)
+    with pytest.raises(UsageError, match=r"\(room\)\.windows\[0\]: unknown key 'colour'"):
+        validate_prop({"kind": "room", "position": [0.0, 0.0], "windows": [{"wall": "back", "colour": 1}]}, WHERE)
+    with pytest.raises(UsageError, match=r"\(room\)\.windows must be an integer in 0\.\.12 or a list"):
+        validate_prop({"kind": "room", "position": [0.0, 0.0], "windows": "many"}, WHERE)
+    assert validate_prop({"kind": "tent", "position": [0.0, 0.0], "size": [3, 3, 3]}, WHERE) is None
+
+
+def test_unknown_kind_names_the_known_ones():
+    with pytest.raises(UsageError) as info:
+        validate_prop({"kind": "spaceship", "position": [0.0, 0.0]}, WHERE)
+    msg = str(info.value)
+    assert msg.startswith("preset scenes/x.toml: props[3] (spaceship): unknown prop kind 'spaceship' (known: ")
+    assert all(kind in msg for kind in PROP_KINDS)
+    with pytest.raises(UsageError, match="a prop must be a table"):
+        validate_prop(["tent"], WHERE)
+    with pytest.raises(UsageError, match="unknown prop kind"):
+        prop_kind("spaceship")
+
+
+def test_segment_props_need_one_line():
+    with pytest.raises(UsageError, match="either 'points' or 'start' and 'end'"):
+        validate_prop({"kind": "fence", "points": [[0, 0], [5, 0]], "start": [0, 0]}, WHERE)
+    with pytest.raises(UsageError, match=r"\(crowd_barrier\): unknown key 'yaw_deg'"):
+        validate_prop({"kind": "crowd_barrier", "start": [0, 0], "end": [5, 0], "yaw_deg": 10.0}, WHERE)
+
+
+def test_builder_value_errors_are_usage_errors():
+    spec = {"kind": "room", "position": [0, 0], "size": [4, 4, 2.8], "door_offset": 3.0}
+    validate_prop(spec, WHERE)   # the fit depends on the size and the door: found when building
+    with pytest.raises(UsageError, match=r"props\[3\] \(room\): 'door_offset' 3\.0 puts the door outside"):
+        build_prop(spec, np.random.default_rng(0), where=WHERE)
+
+
+def test_validate_scatter():
+    region = [[0.0, 0.0], [30.0, 0.0], [30.0, 20.0], [0.0, 20.0]]
+    where = "preset scenes/x.toml: scatter[0]"
+    validate_scatter({"kind": "tree", "count": 3, "region": region, "height": [5.0, 9.0], "style": "conifer"}, where)
+    validate_scatter({"kind": "gate", "count": 1, "region": region, "width": [6.0, 8.0]}, where)
+    with pytest.raises(UsageError, match=r"scatter\[0\] \(tree\): unknown key 'colour' \(known: "):
+        validate_scatter({"kind": "tree", "count": 3, "region": region, "colour": [0.1, 0.5, 0.1]}, where)
+    with pytest.raises(UsageError, match=r"\(tree\): unknown key 'position'"):
+        validate_scatter({"kind": "tree", "count": 3, "region": region, "position": [1.0, 1.0]}, where)
+    with pytest.raises(UsageError, match=r"\(tree\)\.height\[1\] must be <= 30\.0, got 90"):
+        validate_scatter({"kind": "tree", "count": 3, "region": region, "height": [5, 90]}, where)
+    with pytest.raises(UsageError, match=r"\(gate\)\.lanes: a \[lo, hi\] range is sampled to one number"):
+        validate_scatter({"kind": "gate", "count": 1, "region": region, "width": 8.0, "lanes": [3, 5]}, where)
+    with pytest.raises(UsageError, match=r"\(rug\)\.size: a \[lo, hi\] range"):
+        validate_scatter({"kind": "rug", "count": 1, "region": region, "size": [2.0, 1.4]}, where)
+    validate_scatter({"kind": "rug", "count": 1, "region": region, "size": [[2.0, 2.5], [1.4, 1.6]]}, where)
+    with pytest.raises(UsageError, match=r"\(gate\): missing required key 'width'"):
+        validate_scatter({"kind": "gate", "count": 1, "region": region}, where)
+    with pytest.raises(UsageError, match=r"\(tree\)\.count must be an integer"):
+        validate_scatter({"kind": "tree", "count": "ten", "region": region}, where)
+    with pytest.raises(UsageError, match=r"\(tree\)\.region must be a polygon .* positive area"):
+        validate_scatter({"kind": "tree", "count": 1, "region": [[0, 0], [1, 1], [2, 2]]}, where)
+    with pytest.raises(UsageError, match=r"scatter\[0\] \(fence\): scatter kind must be a point prop"):
+        validate_scatter({"kind": "fence", "count": 1, "region": region}, where)
+    for spec in scatter_specs({"kind": "rug", "count": 2, "region": region, "size": [[2.0, 2.5], [1.4, 1.6]]},
+                              np.random.default_rng(0)):
+        validate_prop(spec, where)
