@@ -10,6 +10,7 @@ numpy/trimesh only (OpenCV/OpenEXR through :mod:`synthgen.dataset.format` when w
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 from typing import Any, Sequence
@@ -199,3 +200,20 @@ def render_once(backend: str, camera: Camera, parts: list[MeshPart], people: lis
         return renderer.render(people)
     finally:
         renderer.close()
+
+
+@functools.lru_cache(maxsize=1)
+def gl_unavailable() -> str | None:
+    """Why the raster backend cannot run here (one line, with the fix), or None when it can."""
+    from synthgen.backends import BackendError, RenderSettings, get_backend
+
+    try:
+        backend = get_backend("raster")
+    except BackendError as exc:
+        return f"{exc}; pip install pyrender==0.1.45 && pip install --no-deps PyOpenGL==3.1.7"
+    try:
+        backend(RenderSettings(8, 8)).close()
+    except Exception as exc:
+        return (f"no headless OpenGL context ({type(exc).__name__}: {exc}); "
+                f"apt-get install libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri (or libosmesa6 with PYOPENGL_PLATFORM=osmesa)")
+    return None

@@ -11,7 +11,6 @@ No network: ``--no-build-isolation --no-index`` builds with the installed setupt
 
 from __future__ import annotations
 
-import functools
 import json
 import os
 import shutil
@@ -23,6 +22,8 @@ from pathlib import Path
 
 import pytest
 
+from synthgen.testing import gl_unavailable
+
 REPO = Path(__file__).resolve().parents[2]
 PRESETS = sorted(p.stem for p in (REPO / "scenes").glob("*.toml"))
 #: Folders of the source tree that the wheel does not need.
@@ -30,22 +31,6 @@ SKIP = shutil.ignore_patterns(".git", ".venv", "build", "dist", "*.egg-info", "_
                               ".pytest_cache", "out", "runs", "docs", "benchmarks", "tests")
 
 
-@functools.lru_cache(maxsize=1)
-def _gl_unavailable() -> str | None:
-    """Why the raster backend cannot run here, or None (the check of tests/raster/conftest.py)."""
-    try:
-        import pyrender  # noqa: F401
-    except Exception as exc:
-        return f"pyrender is not installed ({exc}); pip install pyrender==0.1.45 && pip install --no-deps PyOpenGL==3.1.7"
-    try:
-        from synthgen.backends import RenderSettings
-        from synthgen.backends.raster import RasterBackend
-
-        RasterBackend(RenderSettings(8, 8)).close()
-    except Exception as exc:
-        return (f"no headless OpenGL context ({type(exc).__name__}: {exc}); "
-                f"apt-get install libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri (or libosmesa6 with PYOPENGL_PLATFORM=osmesa)")
-    return None
 
 
 def _pip(*args: str, cwd: Path) -> None:
@@ -128,7 +113,7 @@ def test_the_installed_wheel_finds_its_presets_without_the_repository(target, tm
 
 @pytest.mark.parametrize("scene", PRESETS)
 def test_every_preset_renders_from_the_installed_wheel(target, tmp_path, scene):
-    reason = _gl_unavailable()
+    reason = gl_unavailable()
     if reason:
         pytest.skip(reason)
     out = tmp_path / scene

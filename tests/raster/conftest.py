@@ -2,27 +2,9 @@
 
 from __future__ import annotations
 
-import functools
-
 import pytest
 
-
-@functools.lru_cache(maxsize=1)
-def gl_unavailable() -> str | None:
-    """Why the raster backend cannot run here, or None when it can."""
-    try:
-        import pyrender  # noqa: F401
-    except Exception as exc:
-        return f"pyrender is not installed ({exc}); pip install pyrender==0.1.45 && pip install --no-deps PyOpenGL==3.1.7"
-    try:
-        from synthgen.backends import RenderSettings
-        from synthgen.backends.raster import RasterBackend
-
-        RasterBackend(RenderSettings(8, 8)).close()
-    except Exception as exc:
-        return (f"no headless OpenGL context ({type(exc).__name__}: {exc}); "
-                f"apt-get install libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri (or libosmesa6 with PYOPENGL_PLATFORM=osmesa)")
-    return None
+from synthgen.testing import gl_unavailable
 
 
 def pytest_collection_modifyitems(config, items):

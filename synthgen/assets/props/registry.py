@@ -132,7 +132,8 @@ def prop_kind(name: str) -> PropKind:
         raise UsageError(f"unknown prop kind {name!r} (known: {', '.join(kinds())})") from None
 
 
-def _label(where: str, spec: Mapping[str, Any]) -> str:
+def table_label(where: str, spec: Mapping[str, Any]) -> str:
+    """``where`` followed by the table's kind in brackets, for error messages."""
     kind = spec.get("kind", "?")
     return f"{where} ({kind if isinstance(kind, str) else '?'})"
 
@@ -155,7 +156,7 @@ def validate_prop(spec: dict, where: str = "prop") -> None:
     """
     if not isinstance(spec, dict):
         raise UsageError(f"{where}: a prop must be a table, got {type(spec).__name__}")
-    label = _label(where, spec)
+    label = table_label(where, spec)
     if "kind" not in spec:
         raise UsageError(f"{where}: missing required key 'kind' (one of {', '.join(kinds())})")
     kind = spec["kind"]

@@ -18,7 +18,7 @@ from synthgen.core.polygons import points_in_polygon, polygon_area
 from synthgen.errors import UsageError
 
 from .params import Integer, Number, Param, PointList, Vector, check_table, get_num, get_vec, is_number
-from .registry import kinds, prop_kind
+from .registry import kinds, prop_kind, table_label
 
 __all__ = ["SCATTER_PARAMS", "scatter_specs", "validate_scatter"]
 
@@ -43,11 +43,6 @@ def _expansion(key: str, value: Any) -> str:
     return "copy"
 
 
-def _label(where: str, scatter: dict) -> str:
-    kind = scatter.get("kind", "?")
-    return f"{where} ({kind if isinstance(kind, str) else '?'})"
-
-
 def validate_scatter(spec: dict, where: str = "scatter") -> None:
     """Check one ``[[scatter]]`` table without drawing or building anything.
 
@@ -68,7 +63,7 @@ def validate_scatter(spec: dict, where: str = "scatter") -> None:
     """
     if not isinstance(spec, dict):
         raise UsageError(f"{where}: a scatter must be a table, got {type(spec).__name__}")
-    label = _label(where, spec)
+    label = table_label(where, spec)
     if "kind" not in spec:
         raise UsageError(f"{where}: missing required key 'kind' (one of {', '.join(kinds(placement='point'))})")
     name = spec["kind"]
