@@ -16,8 +16,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from synthgen.backends import BACKENDS
 from synthgen.core.timeofday import Site, parse_hours
 from synthgen.errors import UsageError
+from synthgen.scene.catalog import preset_path
 
 MAX_CROWD = 5000
 MAX_PIXELS = 4096 * 4096
@@ -118,6 +120,9 @@ class RenderConfig:
         if not 0 <= int(self.seed) <= MAX_SEED:
             raise UsageError(f"--seed {self.seed}: must be between 0 and 2^63-1")
         check_site(self.site)
+        if self.backend not in BACKENDS:
+            raise UsageError(f"--backend {self.backend!r}: unknown backend (known: {', '.join(BACKENDS)})")
+        preset_path(self.scene)
         check_output_dir(self.out)
 
     def to_dict(self) -> dict[str, Any]:
