@@ -23,33 +23,21 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from common import festival_scene, time_calls  # noqa: E402
 
-CPU = {}
+CPU: dict[str, float] = {}
 
 
 def _time(fn, frames, repeat_geometry, name=None):
-    """Median wall seconds per call over ``frames`` calls after one warm-up call.
-
-    The median process CPU seconds (all threads) per call is kept in ``CPU[name]``: on a
-    machine shared with other jobs, wall time depends on the load, CPU time much less.
-    """
-    fn(repeat_geometry[0])
-    times, cpu = [], []
-    for f in range(frames):
-        t0, c0 = time.perf_counter(), time.process_time()
-        fn(repeat_geometry[(f + 1) % len(repeat_geometry)])
-        times.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
-    if name:
-        CPU[name] = statistics.median(cpu)
-    return statistics.median(times), times
+    """:func:`common.time_calls`, keeping CPU seconds in :data:`CPU`."""
+    return time_calls(fn, frames, repeat_geometry, CPU, name)
 
 
 def write_figure(path, cycles, raster, panel_width=320):
@@ -80,6 +68,8 @@ def main(argv=None) -> int:
     parser.add_argument("--frames", type=int, default=3, help="timed frames per backend (after 1 warm-up)")
     parser.add_argument("--resolution", default="640x480", help="WIDTHxHEIGHT")
     parser.add_argument("--samples", type=int, default=16, help="Cycles RGB samples per pixel")
+    parser.add_argument("--quality", default="standard",
+                        help="Cycles RGB settings the samples go with (--quality of synthgen render)")
     parser.add_argument("--crowd", type=int, default=200)
     parser.add_argument("--raster-only", action="store_true", help="skip Cycles (no bpy needed)")
     parser.add_argument("--raster-frames", type=int, default=None,
@@ -91,23 +81,17 @@ def main(argv=None) -> int:
     raster_frames = args.raster_frames or max(args.frames, 30)
 
     from synthgen.backends import RenderSettings, get_backend
-    from synthgen.scene.presets import load_preset
-    from synthgen.scene.model import person_geometry
-    from synthgen.scene.sampling import sample_scene, sequence_seed
 
     n_geom = 4
     t0 = time.perf_counter()
-    scene = sample_scene(load_preset("festival_entrance"), seed=sequence_seed(0, 1), crowd=args.crowd,
-                         hours=(11.0, 13.0), width=width, height=height, frames=n_geom, fps=10.0)
-    environment = scene.geometry()
-    geometry = [[person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])] for f in range(n_geom)]
+    scene, environment, geometry = festival_scene(width, height, args.crowd, n_geom)
     t_geom = (time.perf_counter() - t0)
     tris = sum(len(g.faces) for g in geometry[0]) + sum(len(p.mesh.faces) for p in environment.parts)
     print(f"scene: festival_entrance, {args.crowd} people, {width}x{height}, {tris:,} triangles, "
           f"{os.cpu_count()} CPUs, PYOPENGL_PLATFORM={os.environ.get('PYOPENGL_PLATFORM', '(auto)')}  "
           f"[scene + {n_geom} frames of geometry: {t_geom:.1f} s]")
 
-    settings = RenderSettings(width, height, args.samples)
+    settings = RenderSettings(width, height, args.samples, quality=args.quality)
     results: dict[str, float] = {}
 
     raster_cls = get_backend("raster")

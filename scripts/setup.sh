@@ -28,7 +28,9 @@ if ! .venv/bin/python -c 'import torch' 2>/dev/null; then
     "${PIP[@]}" "torch==2.13.0"
 fi
 echo "installing synthgen and its dependencies"
-"${PIP[@]}" -e ".[train,test,ray]"
+"${PIP[@]}" -e ".[train,test,ray,people]"
 # pyrender pins PyOpenGL 3.1.0; 3.1.7 (no deps) also works with OSMesa, the fallback platform
 "${PIP[@]}" --no-deps "PyOpenGL==3.1.7"
-.venv/bin/python -c 'import synthgen, bpy, cv2, OpenEXR, torch; print("synthgen", synthgen.__version__, "ready in .venv")'
+# --people anny needs anny's model cache (~1.4 GB in $ANNY_CACHE_DIR or ~/.cache/anny, about a minute, once)
+.venv/bin/python -m synthgen.assets.bodies.build_cache
+.venv/bin/python -c 'import synthgen, bpy, cv2, OpenEXR, torch, av; print("synthgen", synthgen.__version__, "ready in .venv")'

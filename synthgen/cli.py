@@ -34,7 +34,13 @@ def _add_render(sub) -> None:
     p.add_argument("--frames", type=int, default=d.frames, help="frames per sequence")
     p.add_argument("--fps", type=float, default=d.fps, help="frame rate of sequences")
     p.add_argument("--resolution", default=f"{d.resolution[0]}x{d.resolution[1]}", help="WIDTHxHEIGHT")
-    p.add_argument("--samples", type=int, default=d.samples, help="Cycles samples per pixel for RGB")
+    p.add_argument("--samples", type=int, default=None,
+                   help="Cycles samples per pixel for RGB (default: the --quality's)")
+    p.add_argument("--quality", default=d.quality,
+                   help="Cycles RGB settings: draft, standard (default) or final (samples, denoising, bounces)")
+    p.add_argument("--device", default=d.device,
+                   help="Cycles compute device: auto (OptiX > CUDA > HIP > oneAPI > CPU), cpu, optix, cuda, "
+                        "hip, oneapi")
     p.add_argument("--seed", type=int, default=d.seed, help="dataset seed")
     p.add_argument("--out", default=d.out, help="output folder")
     p.add_argument("--roi-max-depth", type=float, default=d.roi_max_depth, help="ROI threshold in metres")
@@ -52,7 +58,12 @@ def _add_render(sub) -> None:
                    help="worker processes, each with its own Blender (output does not depend on it)")
     p.add_argument("--ray", default=None, metavar="ADDRESS",
                    help="render on a Ray cluster: its address, 'auto' or 'local' (pip install -e .[ray])")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--camera", default=d.camera,
+                   help="clean (pinhole) or cctv (lens distortion, sensor noise, exposure, white balance, "
+                        "compression; drawn per sequence from the preset's [camera_effects])")
+    p.add_argument("--people", default=d.people,
+                   help="body model: primitive (rigid lofted parts, default) or anny (skinned MakeHuman bodies)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no device line")
     p.set_defaults(func=_run_render)
 
 
@@ -63,7 +74,8 @@ def _run_render(args: argparse.Namespace) -> int:
         out=args.out, roi_max_depth=args.roi_max_depth,
         backend="cycles+raster" if args.backend == "cycles" and args.ground_truth == "raster" else args.backend,
         site=Site(args.latitude, args.longitude, args.date, args.timezone),
-        overwrite=args.overwrite, resume=args.resume, workers=args.workers, ray=args.ray)
+        overwrite=args.overwrite, resume=args.resume, workers=args.workers, ray=args.ray,
+        camera=args.camera, people=args.people, quality=args.quality, device=args.device)
     from synthgen.render.pipeline import render_dataset
 
     summary = render_dataset(config, progress=not args.quiet)

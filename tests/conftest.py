@@ -2,7 +2,8 @@
 
 Each test is marked after its folder (see ``markers`` in ``pyproject.toml``):
 ``tests/blender`` -> ``blender``, ``tests/raster`` -> ``raster``, ``tests/training`` ->
-``training``, everything else (``tests/unit``, ``tests/test_*.py``) -> ``unit``.  So
+``training``, ``tests/bodies`` -> ``bodies`` (anny bodies: torch and anny's cache),
+everything else (``tests/unit``, ``tests/test_*.py``) -> ``unit``.  So
 ``pytest -m unit`` (or ``-m "not blender and not raster and not training"``) runs the
 fast tests and ``pytest -m blender`` the Blender ones.
 """
@@ -17,7 +18,7 @@ REPO = Path(__file__).resolve().parent.parent
 NYU_MINI = REPO.parent / "shared" / "real-samples" / "nyu2_mini"
 TESTS = Path(__file__).resolve().parent
 #: The marker of each test folder; tests anywhere else are marked ``unit``.
-FOLDER_MARKERS = {"blender": "blender", "raster": "raster", "training": "training"}
+FOLDER_MARKERS = {"blender": "blender", "raster": "raster", "training": "training", "bodies": "bodies"}
 
 
 def pytest_collection_modifyitems(config, items):

@@ -26,6 +26,8 @@ from typing import Protocol
 
 import numpy as np
 
+from synthgen.backends.devices import DeviceChoice, check_device_flag
+from synthgen.backends.quality import DEFAULT_QUALITY, Quality, get_quality
 from synthgen.errors import UsageError
 
 #: name -> "module:class"; modules are imported only when the backend is chosen.
@@ -44,16 +46,29 @@ class RenderSettings:
     ----------
     width, height : int
         Pixels.
-    samples : int
-        RGB samples per pixel (Cycles).
+    samples : int or None
+        RGB samples per pixel (Cycles); None takes the quality's.
     threads : int
         CPU threads, 0 = all.
+    quality : str or Quality
+        A ``--quality`` name (:data:`synthgen.backends.quality.QUALITIES`), or the settings
+        themselves (benchmarks): the Cycles RGB samples, denoising, bounces and adaptive threshold.
+    device : synthgen.backends.devices.DeviceChoice or None
+        The Cycles compute devices (:func:`synthgen.backends.devices.select_device`); None = the CPU.
     """
 
     width: int
     height: int
-    samples: int = 16
+    samples: int | None = None
     threads: int = 0
+    quality: str | Quality = DEFAULT_QUALITY
+    device: DeviceChoice | None = None
+
+    def rgb_quality(self) -> Quality:
+        """The RGB settings: :attr:`quality`'s, with :attr:`samples` when given."""
+        if isinstance(self.quality, Quality):
+            return self.quality.with_samples(self.samples)
+        return get_quality(self.quality, self.samples)
 
 
 @dataclass
@@ -96,3 +111,51 @@ def get_backend(name: str) -> type:
     except ImportError as exc:
         raise BackendError(f"backend {name!r} needs a missing package: {exc}") from None
     return getattr(module, class_name)
+
+
+#: Backends that render with Cycles, and so take ``--device`` and ``--quality``.
+CYCLES_BACKENDS: frozenset[str] = frozenset({"cycles", "cycles+raster"})
+
+
+def check_device(backend: str, requested: str | None, probe: bool = True) -> None:
+    """Refuse a ``--device`` value that cannot work, before anything is written.
+
+    Unknown values, and a GPU kind with a backend that does not use Cycles, are refused
+    without Blender.  A GPU kind named explicitly is probed (this imports bpy) unless
+    ``probe`` is false (``--ray``: the GPUs are on the cluster's nodes, not here).
+
+    Raises
+    ------
+    UsageError
+        One line naming ``--device`` and the value.
+    """
+    if requested is None and backend not in CYCLES_BACKENDS:
+        return   # what render_dataset records for a backend without Cycles
+    value = check_device_flag(requested)
+    if backend not in CYCLES_BACKENDS:
+        if value not in ("auto", "cpu"):
+            raise UsageError(f"--device {value}: only the Cycles backends use a compute device "
+                             f"(--backend {backend})")
+        return
+    if probe and value not in ("auto", "cpu"):
+        resolve_device(backend, value)
+
+
+def resolve_device(backend: str, requested: str) -> DeviceChoice | None:
+    """The devices ``--device requested`` selects on this machine (None: not a Cycles backend).
+
+    ``cpu`` needs no probe; ``auto`` falls back to the CPU where bpy is missing (the backend
+    itself then reports that).  Probing happens once per process.
+    """
+    if backend not in CYCLES_BACKENDS:
+        return None
+    value = check_device_flag(requested)
+    if value == "cpu":
+        return DeviceChoice("cpu")
+    try:
+        cycles = importlib.import_module("synthgen.backends.cycles")
+    except ImportError as exc:
+        if value == "auto":
+            return DeviceChoice("cpu")
+        raise BackendError(f"--device {value}: needs the bpy module ({exc})") from None
+    return cycles.probe_device(value)

@@ -1,20 +1,28 @@
 """The Cycles backend: the only module of synthgen that imports ``bpy``.
 
-Each frame is rendered twice from one Blender scene:
+Each frame is rendered twice:
 
-1. RGB: path traced with ``samples`` samples, Blackman-Harris filter,
-   OpenImageDenoise when available, AgX view transform.
+1. RGB: path traced with the ``--quality`` settings (:mod:`synthgen.backends.quality`:
+   samples, OpenImageDenoise with albedo and normal guides, bounces, adaptive
+   threshold), Blackman-Harris filter, AgX view transform; on the chosen compute
+   device (:mod:`synthgen.backends.devices`).
 2. Ground truth: one sample per pixel with a 0.01 px box filter, no bounces,
    writing only the ``Depth`` (planar camera z) and ``Object Index`` passes, so
-   every pixel is the single surface through its centre (no blending).
+   every pixel is the single surface through its centre (no blending).  Always on
+   the CPU, so labels are the same bytes whatever the device (GPU and CPU
+   intersectors round differently): with a GPU device a child process with its own
+   Blender renders them while the GPU renders RGB
+   (:mod:`synthgen.backends.truth_process`).
 
 The scene is built once per sequence; people are animated by rewriting their
-vertex positions (their topology never changes).
+vertex positions (their topology never changes), and Cycles keeps its scene
+between renders (persistent data), so a frame re-syncs only the people.
 """
 
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import shutil
 import sys
@@ -29,7 +37,8 @@ except ImportError as exc:  # pragma: no cover - exercised only without bpy
     raise ImportError(f"the cycles backend needs the bpy module (pip install bpy==5.0.1): {exc}") from exc
 
 from synthgen.core.labels import CLASS_IDS
-from synthgen.backends import RenderResult, RenderSettings
+from synthgen.backends import BackendError, RenderResult, RenderSettings
+from synthgen.backends.devices import Device, DeviceChoice, devices_from_cycles, select_device
 
 #: Background depth Cycles writes where a ray hits nothing.
 _CYCLES_NO_HIT = 1e9
@@ -85,6 +94,72 @@ def _reset_blender() -> None:
         pass
 
 
+#: A RAM-backed folder for the per-frame pass files, where there is one.
+_SHM = "/dev/shm"
+
+
+def _pass_folder(width: int, height: int) -> str | None:
+    """Where the per-frame pass files go: RAM (``/dev/shm``) when it has room, else the default
+    temporary folder.  Passes go through files because Blender gives Python no render-result
+    pixels; a RAM folder makes the round trip a memory copy."""
+    needed = 64 * width * height   # the ground-truth EXR (RGBA, depth, index in float32) and the PNG, twice over
+    try:
+        if os.access(_SHM, os.W_OK) and shutil.disk_usage(_SHM).free > needed:
+            return _SHM
+    except OSError:
+        pass
+    return None
+
+
+#: Cycles' GPU device types, probed in this order.
+_GPU_TYPES = ("OPTIX", "CUDA", "HIP", "ONEAPI")
+
+
+def _cycles_preferences():
+    return bpy.context.preferences.addons["cycles"].preferences
+
+
+@functools.lru_cache(maxsize=1)
+def available_devices() -> tuple[Device, ...]:
+    """Every GPU Cycles can render on here, then the CPU (probed once per process).
+
+    Blender prints about each GPU library it cannot load; that is silenced.
+    """
+    prefs = _cycles_preferences()
+    found: list[Device] = []
+    with _quiet():
+        for kind in _GPU_TYPES:
+            # the entries point into prefs.devices, which the next call may reallocate: copy now
+            found += devices_from_cycles([e for e in prefs.get_devices_for_type(kind) if e.type == kind])
+        found += devices_from_cycles([e for e in prefs.get_devices_for_type("CPU") if e.type == "CPU"])
+    return tuple(found)
+
+
+def probe_device(requested: str) -> DeviceChoice:
+    """Resolve a ``--device`` value on this machine (see :func:`select_device`)."""
+    return select_device(requested, available_devices())
+
+
+def _use_device(s, choice: DeviceChoice | None) -> None:
+    """Make scene ``s`` render on ``choice`` (None or the CPU: the CPU).
+
+    A factory reset (every build) forgets the preferences, so this runs per build.
+    """
+    if choice is None or not choice.is_gpu:
+        s.cycles.device = "CPU"
+        return
+    prefs = _cycles_preferences()
+    prefs.compute_device_type = choice.type
+    prefs.get_devices_for_type(choice.type)   # (re)creates the entries after a factory reset
+    wanted = {d.id for d in choice.devices}
+    for entry in prefs.devices:
+        entry.use = entry.type == choice.type and entry.id in wanted
+    if not any(entry.use for entry in prefs.devices):
+        raise BackendError(f"--device {choice.kind}: {choice.describe()} is not available in this process")
+    s.cycles.device = "GPU"
+    s.cycles.denoising_use_gpu = True   # OIDN on the GPU too, where it supports it
+
+
 def _set_mesh(mesh, vertices: np.ndarray, faces: np.ndarray) -> None:
     mesh.vertices.add(len(vertices))
     mesh.vertices.foreach_set("co", np.ascontiguousarray(vertices, dtype=np.float32).ravel())
@@ -102,11 +177,16 @@ def _set_colors(mesh, colors: np.ndarray) -> None:
 
 
 class CyclesBackend:
-    """Render scenes with Cycles on the CPU (see the module docstring)."""
+    """Render scenes with Cycles (see the module docstring)."""
+
+    #: Whether :meth:`render` makes the labels with Cycles (``cycles+raster`` rasterises them).
+    cycles_ground_truth = True
 
     def __init__(self, settings: RenderSettings) -> None:
         self.settings = settings
-        self.tmp = tempfile.mkdtemp(prefix="synthgen-cycles-")
+        self.quality = settings.rgb_quality()
+        self.tmp = tempfile.mkdtemp(prefix="synthgen-cycles-", dir=_pass_folder(settings.width, settings.height))
+        self._truth = None   # the CPU ground-truth process, with a GPU device
         self._person_meshes: dict[int, object] = {}
         self._indoor = False
         self._index_instance = np.zeros(1, dtype=np.uint16)
@@ -160,10 +240,16 @@ class CyclesBackend:
             self._light(s, k, light)
         if scene.sun_elevation < 0.0 and not self._indoor:
             self._mast_light(s, scene.camera, scene.sun_elevation)
+        if self.cycles_ground_truth and self.settings.device is not None and self.settings.device.is_gpu:
+            if self._truth is None:
+                from synthgen.backends.truth_process import GroundTruthProcess
+
+                self._truth = GroundTruthProcess(self.settings)
+            self._truth.build(scene, environment, people)
 
     def _configure(self, s) -> None:
         s.render.engine = "CYCLES"
-        s.cycles.device = "CPU"
+        _use_device(s, self.settings.device)
         s.render.resolution_x = self.settings.width
         s.render.resolution_y = self.settings.height
         s.render.resolution_percentage = 100
@@ -171,9 +257,9 @@ class CyclesBackend:
         if self.settings.threads:
             s.render.threads_mode = "FIXED"
             s.render.threads = self.settings.threads
-        s.cycles.max_bounces = 4
-        s.cycles.diffuse_bounces = 2
-        s.cycles.glossy_bounces = 2
+        s.cycles.max_bounces = self.quality.max_bounces
+        s.cycles.diffuse_bounces = self.quality.diffuse_bounces
+        s.cycles.glossy_bounces = self.quality.glossy_bounces
         s.cycles.transmission_bounces = 0
         s.cycles.volume_bounces = 0
         s.cycles.transparent_max_bounces = 2
@@ -332,10 +418,21 @@ class CyclesBackend:
         """Pose the people and render RGB and the ground truth."""
         self.pose(people)
         s = bpy.context.scene
+        if self._truth is not None:
+            self._truth.submit(people)   # the CPU renders the labels while the GPU renders RGB
         with _quiet():   # Cycles probes GPU libraries (and logs about it) on first use of settings
             rgb = self._render_rgb(s)
-            depth, instance, semantic = self._render_ground_truth(s)
+            if self._truth is not None:
+                depth, instance, semantic = self._truth.result()
+            else:
+                depth, instance, semantic = self._render_ground_truth(s)
         return RenderResult(rgb=rgb, depth=depth, instance=instance, semantic=semantic)
+
+    def render_ground_truth(self, people) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Pose the people and render only depth, instance and semantic, here."""
+        self.pose(people)
+        with _quiet():
+            return self._render_ground_truth(bpy.context.scene)
 
     def render_rgb(self, people) -> np.ndarray:
         """Pose the people and path-trace only the RGB pass."""
@@ -346,14 +443,19 @@ class CyclesBackend:
     def _render_rgb(self, s) -> np.ndarray:
         import cv2
 
-        s.cycles.samples = self.settings.samples
-        s.cycles.use_adaptive_sampling = self.settings.samples > 8
-        s.cycles.adaptive_threshold = 0.02
-        s.cycles.use_denoising = self.settings.samples > 1
+        q = self.quality
+        s.cycles.samples = q.samples
+        # adaptive sampling needs tens of samples to estimate the noise it stops at
+        s.cycles.use_adaptive_sampling = q.adaptive_threshold > 0 and q.samples > 8
+        s.cycles.adaptive_threshold = q.adaptive_threshold if q.adaptive_threshold > 0 else 0.01
+        s.cycles.use_denoising = q.denoise
         s.cycles.denoiser = "OPENIMAGEDENOISE"
+        s.cycles.denoising_input_passes = q.denoising_input_passes
+        s.cycles.denoising_prefilter = q.denoising_prefilter
+        s.cycles.denoising_quality = q.denoising_quality
         s.cycles.pixel_filter_type = "BLACKMAN_HARRIS"
         s.cycles.filter_width = 1.5
-        s.cycles.max_bounces = 4
+        s.cycles.max_bounces = q.max_bounces
         settings = s.render.image_settings
         settings.media_type = "IMAGE"
         settings.file_format = "PNG"
@@ -364,10 +466,8 @@ class CyclesBackend:
         image = cv2.imread(s.render.filepath, cv2.IMREAD_COLOR)
         return np.ascontiguousarray(image[..., ::-1])
 
-    def _render_ground_truth(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Depth (+inf = sky), instance and semantic from one unfiltered sample per pixel."""
-        import OpenEXR
-
+    @staticmethod
+    def _ground_truth_settings(s) -> None:
         s.cycles.samples = 1
         s.cycles.use_adaptive_sampling = False
         s.cycles.use_denoising = False
@@ -377,7 +477,14 @@ class CyclesBackend:
         settings = s.render.image_settings
         settings.media_type = "MULTI_LAYER_IMAGE"
         settings.color_depth = "32"
-        settings.exr_codec = "ZIP"
+        settings.exr_codec = "NONE"   # read back at once from RAM: compressing only costs time
+
+    def _render_ground_truth(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Depth (+inf = sky), instance and semantic from one unfiltered sample per pixel
+        (rendered on this process's device: the CPU ground-truth process calls it)."""
+        import OpenEXR
+
+        self._ground_truth_settings(s)
         s.render.filepath = os.path.join(self.tmp, "gt.exr")
         bpy.ops.render.render(write_still=True)
         layer = s.view_layers[0].name
@@ -391,7 +498,10 @@ class CyclesBackend:
         return depth, self._index_instance[index], self._index_semantic[index]
 
     def close(self) -> None:
-        """Clear Blender's data and remove the temporary folder."""
+        """Clear Blender's data, stop the ground-truth process and remove the temporary folder."""
+        if self._truth is not None:
+            self._truth.close()
+            self._truth = None
         self._person_meshes.clear()
         _reset_blender()
         shutil.rmtree(self.tmp, ignore_errors=True)

@@ -19,6 +19,8 @@ from synthgen.backends.raster import RasterBackend
 class CyclesRasterBackend(CyclesBackend):
     """Cycles RGB + raster ground truth, from one scene build."""
 
+    cycles_ground_truth = False   # no CPU ground-truth process with a GPU device either
+
     def __init__(self, settings: RenderSettings) -> None:
         super().__init__(settings)
         self._raster = RasterBackend(settings, rgb=False)

@@ -1,5 +1,6 @@
 """Format constants shared by every pass: the semantic class map written to ``dataset.json``
-and the joint names and visibility values of ``joints_2d``."""
+and the joint names and visibility values of ``joints_2d`` (``self_occluded``: hidden by the
+person's own body, skinned people only)."""
 
 from __future__ import annotations
 
@@ -59,4 +60,13 @@ JOINT_NAMES: tuple[str, ...] = (
 )
 
 #: Visibility values of a ``joints_2d`` entry ``[x, y, visibility]``.
-JOINT_VISIBILITY: tuple[str, ...] = ("visible", "occluded", "outside")
+JOINT_VISIBILITY: tuple[str, ...] = ("visible", "occluded", "outside", "self_occluded")
+
+#: The 17 COCO keypoints, in COCO order.  Skinned (``--people anny``) people carry them in
+#: ``joints_2d`` / ``joints_3d`` besides :data:`JOINT_NAMES` (the names they share take the
+#: COCO placement); the COCO export writes these when every person has them.
+COCO_KEYPOINTS: tuple[str, ...] = (
+    "nose", "left_eye", "right_eye", "left_ear", "right_ear", "left_shoulder", "right_shoulder",
+    "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_hip", "right_hip",
+    "left_knee", "right_knee", "left_ankle", "right_ankle",
+)

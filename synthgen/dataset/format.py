@@ -15,6 +15,7 @@ Layout (see ``docs/format.md``)::
     OUT/sequences/SSSS/sky/FFFFFF.png       (H, W) uint8, 255 = sky = exactly the non-finite depth
     OUT/sequences/SSSS/roi/FFFFFF.png       (H, W) uint8, 255 = finite depth <= roi_max_depth
     OUT/sequences/SSSS/meta/FFFFFF.json     per-frame metadata
+    OUT/sequences/SSSS/pinhole_preview/000000.png  --camera cctv only: frame 0 before the camera model
 
 Every file is written atomically (a temporary file in the same folder, then
 ``os.replace``), so a crash never leaves a half-written file under its final
@@ -73,6 +74,16 @@ def pass_path(root: str | os.PathLike, sequence: int, frame: int, name: str) -> 
     else:
         folder, ext = PASSES[name][0], PASSES[name][1]
     return sequence_dir(root, sequence) / folder / f"{frame:06d}.{ext}"
+
+
+#: ``--camera cctv`` only: the first frame of each sequence as the pinhole camera saw it, before
+#: the camera model (the centre of the wider render); an inspection aid, not a pass.
+PINHOLE_PREVIEW_DIR = "pinhole_preview"
+
+
+def pinhole_preview_path(root: str | os.PathLike, sequence: int, frame: int) -> Path:
+    """``root/sequences/SSSS/pinhole_preview/FFFFFF.png`` (see :data:`PINHOLE_PREVIEW_DIR`)."""
+    return sequence_dir(root, sequence) / PINHOLE_PREVIEW_DIR / f"{frame:06d}.png"
 
 
 def frame_key(sequence: int, frame: int) -> str:

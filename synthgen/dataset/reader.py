@@ -96,6 +96,12 @@ class Frame:
         return np.asarray(self.meta["K"], dtype=np.float64)
 
     @property
+    def dist(self) -> np.ndarray:
+        """(5,) float64 lens distortion ``[k1, k2, p1, p2, k3]`` of :attr:`K` (OpenCV); zeros unless
+        the dataset was rendered with ``--camera cctv``."""
+        return np.asarray(self.meta.get("dist", [0.0] * 5), dtype=np.float64)
+
+    @property
     def world_to_camera(self) -> np.ndarray:
         """(4, 4) float64 extrinsics, OpenCV camera axes."""
         return np.asarray(self.meta["world_to_camera"], dtype=np.float64)

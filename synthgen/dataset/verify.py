@@ -13,7 +13,10 @@ The contract is ``docs/format.md``; the checks, per manifest frame:
 * the semantic ids are in the class map, pixels of a person are ``person`` and
   the ``sky`` class is exactly the non-finite depth;
 * the metadata agrees with its manifest line (sequence/frame, period, time of
-  day, people and visible people counts).
+  day, people and visible people counts);
+* ``--camera cctv`` frames: ``dist`` is five finite numbers and ``camera_effects``
+  an object (boxes, counts and masks are checked on the distorted passes as stored,
+  so they hold for any lens).
 
 And for the whole dataset: duplicate or invalid manifest lines are problems;
 frames on disk with a complete ``meta`` that the manifest does not list are
@@ -187,6 +190,16 @@ def check_frame(root: str | os.PathLike, sequence: int, frame: int, context: dic
                     good = False
                 if not good:
                     add("meta", f"{name} is not a finite {dims[0]}x{dims[1]} matrix")
+            if "dist" in meta:   # --camera cctv: OpenCV distortion [k1, k2, p1, p2, k3] of K
+                try:
+                    good = np.asarray(meta["dist"], dtype=np.float64).shape == (5,) and bool(
+                        np.isfinite(np.asarray(meta["dist"], dtype=np.float64)).all())
+                except (TypeError, ValueError):
+                    good = False
+                if not good:
+                    add("meta", "dist is not 5 finite numbers [k1, k2, p1, p2, k3]")
+            if "camera_effects" in meta and not isinstance(meta["camera_effects"], dict):
+                add("meta", "camera_effects is not an object")
             people = meta.get("people")
             if not isinstance(people, list) or not all(isinstance(p, dict) and "id" in p for p in people):
                 add("meta", "people is not a list of objects with an id")

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
-from synthgen.core.camera import pixel_index, project
+from synthgen.core.camera import pixel_index, project, to_camera
 from synthgen.render.silhouette import silhouette_counts
 
 #: Fraction of a person's height at which the torso centre sits (chest/belly).
@@ -15,6 +15,9 @@ TORSO_CENTRE_HEIGHT = 0.62
 #: A joint is visible when its pixel shows its own person no further than this
 #: in front of the joint (joints sit inside the body; limbs and torso are thinner).
 JOINT_DEPTH_TOLERANCE = 0.35
+#: Skinned (anny) bodies: a joint whose pixel shows its own person more than this in front of
+#: it is hidden by the person's own body ("self_occluded"); closer is the surface over the joint.
+SELF_OCCLUSION_TOLERANCE = 0.15
 
 
 def instance_boxes(instance: np.ndarray) -> dict[int, tuple[list[int], int]]:
@@ -39,8 +42,13 @@ def instance_boxes(instance: np.ndarray) -> dict[int, tuple[list[int], int]]:
 
 
 def joint_annotations(joints: dict[str, np.ndarray], person_id: int, K: np.ndarray, world_to_camera: np.ndarray,
-                      instance: np.ndarray, depth: np.ndarray) -> tuple[dict, dict]:
+                      instance: np.ndarray, depth: np.ndarray, lens=None,
+                      self_tolerance: float | None = None) -> tuple[dict, dict]:
     """World and image joints with visibility flags.
+
+    With a ``lens`` (:class:`synthgen.render.lens.LensWarp`) the joints are
+    projected through its distortion (``cv2.projectPoints`` with ``dist``), and
+    a joint beyond the lens's monotonic radius counts as outside.
 
     Returns
     -------
@@ -51,18 +59,30 @@ def joint_annotations(joints: dict[str, np.ndarray], person_id: int, K: np.ndarr
         ``"visible"`` (the joint's pixel shows this person's body at most
         :data:`JOINT_DEPTH_TOLERANCE` in front of the joint), ``"occluded"`` (in
         the image but covered by something else) or ``"outside"`` (outside the
-        image or behind the camera).
+        image or behind the camera).  With ``self_tolerance`` (metres; skinned
+        bodies) a joint whose pixel shows its own person more than that in front of
+        it is ``"self_occluded"``, and ``"visible"`` needs the surface within it.
     """
     names = list(joints)
     points = np.array([joints[n] for n in names], dtype=np.float64).reshape(-1, 3)
-    uv, z = project(points, K, world_to_camera)
+    if lens is None:
+        uv, z = project(points, K, world_to_camera)
+        shown = np.ones(len(points), dtype=bool)
+    else:
+        uv, z = lens.project_world(points, world_to_camera)
+        shown = lens.in_view(to_camera(points, world_to_camera))
     h, w = instance.shape
     j3, j2 = {}, {}
-    for name, p, (u, v), zz in zip(names, points, uv, z):
+    finite = np.isfinite(uv).all(axis=1)
+    cells = pixel_index(np.where(finite[:, None], uv, 0.0)).tolist()   # all joints at once: numpy per joint is slow
+    for name, p, (u, v), zz, ok, fin, (col, row) in zip(names, points, uv, z, shown, finite, cells):
         j3[name] = [round(float(c), 5) for c in p]
-        col, row = pixel_index(np.array([u, v])) if np.isfinite([u, v]).all() else (-1, -1)
-        if zz <= 0 or not (0 <= col < w and 0 <= row < h):
+        if not fin:
+            col, row = -1, -1
+        if zz <= 0 or not ok or not (0 <= col < w and 0 <= row < h):
             flag = "outside"
+        elif self_tolerance is not None and instance[row, col] == person_id:
+            flag = "visible" if depth[row, col] >= zz - self_tolerance else "self_occluded"
         elif instance[row, col] == person_id and depth[row, col] >= zz - JOINT_DEPTH_TOLERANCE:
             flag = "visible"
         else:
@@ -72,7 +92,7 @@ def joint_annotations(joints: dict[str, np.ndarray], person_id: int, K: np.ndarr
 
 
 def people_annotations(scene, frame: int, instance: np.ndarray, depth: np.ndarray,
-                       geometry: list | None = None) -> list[dict[str, Any]]:
+                       geometry: list | None = None, lens=None) -> list[dict[str, Any]]:
     """One entry per person in the scene (visible or not) for ``frame``.
 
     Each entry: ``id``, ``position`` (world xyz of the centre between the feet,
@@ -82,18 +102,30 @@ def people_annotations(scene, frame: int, instance: np.ndarray, depth: np.ndarra
     the posed ``geometry`` (list of :class:`synthgen.scene.model.PersonGeometry`, same
     order as ``scene.people``) is given: ``unoccluded_pixels``,
     ``visible_fraction``, ``truncated``, ``joints_3d`` and ``joints_2d``.
+
+    ``instance`` and ``depth`` are the passes as stored.  With a ``lens``
+    (:class:`synthgen.render.lens.LensWarp`, ``--camera cctv``) they are the
+    distorted ones, joints are projected through the lens, and the unoccluded
+    silhouettes are rasterised on the wider pinhole render and counted through
+    the lens's nearest-neighbour map, so both counts are of distorted pixels.
     """
     boxes = instance_boxes(instance)
     camera = scene.camera
     K, T = camera.K, camera.world_to_camera
-    silhouettes = silhouette_counts(geometry, K, T, camera.width, camera.height) if geometry else {}
+    if not geometry:
+        silhouettes = {}
+    elif lens is None:
+        silhouettes = silhouette_counts(geometry, K, T, camera.width, camera.height)
+    else:
+        silhouettes = silhouette_counts(geometry, lens.canvas_K, T, lens.canvas[0], lens.canvas[1],
+                                        weights=lens.hits, in_view=lens.in_view)
     out = []
     for k, (person, state) in enumerate(zip(scene.people, scene.frames[frame])):
         bbox, pixels = boxes.get(person.id, (None, 0))
         entry = {
             "id": person.id,
             "position": [float(state.position[0]), float(state.position[1]), 0.0],
-            "height": float(person.appearance.height),
+            "height": float(person.height),
             "heading": float(state.heading),
             "velocity": [float(state.velocity[0]), float(state.velocity[1]), 0.0],
             "group": person.group,
@@ -108,23 +140,64 @@ def people_annotations(scene, frame: int, instance: np.ndarray, depth: np.ndarra
             # edges (and 1/16 px rounding of large triangles); clip the ratio
             entry["visible_fraction"] = round(min(1.0, pixels / inside), 4) if inside else 0.0
             entry["truncated"] = truncated
-            j3, j2 = joint_annotations(geometry[k].joints, person.id, K, T, instance, depth)
+            skinned = geometry[k].body_model != "primitive"
+            j3, j2 = joint_annotations(geometry[k].joints, person.id, K, T, instance, depth, lens,
+                                       SELF_OCCLUSION_TOLERANCE if skinned else None)
             entry["joints_3d"] = j3
             entry["joints_2d"] = j2
+            if skinned:
+                entry["bbox_amodal"] = amodal_box(geometry[k].vertices, K, T, instance.shape, lens)
+        if person.body:
+            entry["body"] = dict(person.body)
         out.append(entry)
     return out
 
 
-def frame_metadata(scene, sequence: int, frame: int, people: list[dict[str, Any]]) -> dict[str, Any]:
-    """The ``meta/FFFFFF.json`` content of one frame."""
+def amodal_box(vertices: np.ndarray, K: np.ndarray, world_to_camera: np.ndarray, shape: tuple[int, int],
+               lens=None) -> list[int] | None:
+    """``[x0, y0, x1, y1]`` (x1, y1 exclusive) of the pixel centres the whole mesh would cover with no
+    occluder, clipped to the image; None when it covers none.
+
+    ``vertices`` (V, 3) world metres; the box is the projected vertices' extent, the
+    silhouette's extent for a mesh whose edges are short against a pixel.
+    """
+    cam = to_camera(vertices, world_to_camera)
+    front = cam[:, 2] > 0.05
+    if not front.any():
+        return None
+    pts = np.asarray(vertices)[front]
+    uv = project(pts, K, world_to_camera)[0] if lens is None else lens.project_world(pts, world_to_camera)[0]
+    uv = uv[np.isfinite(uv).all(axis=1)]
+    if not len(uv):
+        return None
+    h, w = shape
+    x0, y0 = np.maximum(np.ceil(uv.min(axis=0)), 0)
+    x1, y1 = np.minimum(np.floor(uv.max(axis=0)) + 1, [w, h])
+    if x1 <= x0 or y1 <= y0:
+        return None
+    return [int(x0), int(y0), int(x1), int(y1)]
+
+
+def frame_metadata(scene, sequence: int, frame: int, people: list[dict[str, Any]], dist=None,
+                   camera_effects: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The ``meta/FFFFFF.json`` content of one frame.
+
+    ``dist`` (``[k1, k2, p1, p2, k3]``) and ``camera_effects`` are recorded when
+    given (``--camera cctv``); a clean frame's metadata has neither (``dist``
+    absent means no distortion).
+    """
     camera = scene.camera
-    return {
+    meta = {
         "sequence": sequence,
         "frame": frame,
         "timestamp_s": frame / scene.fps,
         "width": camera.width,
         "height": camera.height,
         "K": camera.K.tolist(),
+    }
+    if dist is not None:
+        meta["dist"] = [float(c) for c in dist]
+    meta.update({
         "world_to_camera": camera.world_to_camera.tolist(),
         "camera": camera.to_dict(),
         "time_of_day": scene.hour,
@@ -133,4 +206,7 @@ def frame_metadata(scene, sequence: int, frame: int, people: list[dict[str, Any]
         "seed": scene.seed,
         "scene": scene.preset.get("name"),
         "people": people,
-    }
+    })
+    if camera_effects is not None:
+        meta["camera_effects"] = camera_effects
+    return meta

@@ -16,13 +16,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from synthgen.backends import BACKENDS
+from synthgen.assets.bodies import DEFAULT_BODY_MODEL, check_body_model
+from synthgen.backends import BACKENDS, check_device
+from synthgen.backends.quality import DEFAULT_QUALITY, Quality, get_quality
 from synthgen.core.timeofday import Site, parse_hours
 from synthgen.errors import UsageError
 from synthgen.scene.catalog import preset_path
 
 MAX_CROWD = 5000
 MAX_PIXELS = 4096 * 4096
+CAMERAS = ("clean", "cctv")   # --camera: a perfect pinhole image, or the CCTV camera model
 MAX_SEED = 2**63 - 1   # numpy's SeedSequence takes any non-negative int; JSON and MOT tools need int64
 
 
@@ -47,9 +50,9 @@ class RenderConfig:
         Frame rate of sequences, frames per second.
     resolution : tuple[int, int]
         (width, height) in pixels.
-    samples : int
-        Cycles path-tracing samples for RGB (ground truth always uses 1
-        unfiltered sample per pixel).
+    samples : int or None
+        Cycles path-tracing samples for RGB; None takes the ``quality``'s (ground
+        truth always uses 1 unfiltered sample per pixel).
     seed : int
         Dataset seed; each sequence's seed derives from (seed, sequence).
     out : str
@@ -70,6 +73,22 @@ class RenderConfig:
     ray : str or None
         Ray cluster address (``auto`` = the running cluster, ``local`` = start one on
         this machine).
+    camera : str
+        ``clean`` (a perfect pinhole image) or ``cctv`` (lens distortion, sensor noise,
+        exposure, white balance and compression, drawn per sequence from the preset's
+        ``[camera_effects]``; see :mod:`synthgen.render.camera_effects`).
+    quality : str
+        ``draft``, ``standard`` or ``final``: the Cycles RGB samples, denoising, bounces
+        and adaptive threshold, from the one table :data:`synthgen.backends.quality.QUALITIES`.
+    device : str or None
+        Cycles compute device: ``auto`` (OptiX > CUDA > HIP > oneAPI > CPU), ``cpu``,
+        ``optix``, ``cuda``, ``hip`` or ``oneapi`` (:mod:`synthgen.backends.devices`).
+        :func:`~synthgen.render.pipeline.render_dataset` replaces it by the kind it resolved
+        to (None for a backend without Cycles) before recording the config, so
+        ``dataset.json`` names the device kind, never ``auto``.
+    people : str
+        Body model (:mod:`synthgen.assets.bodies`): ``primitive`` (rigid lofted parts) or
+        ``anny`` (skinned MakeHuman bodies; needs anny's cache, see ``scripts/setup.sh``).
     """
 
     crowd: int | None = None
@@ -79,7 +98,7 @@ class RenderConfig:
     frames: int = 1
     fps: float = 10.0
     resolution: tuple[int, int] = (320, 240)
-    samples: int = 16
+    samples: int | None = None
     seed: int = 0
     out: str = "out/synthgen"
     roi_max_depth: float = 200.0
@@ -89,6 +108,10 @@ class RenderConfig:
     resume: bool = False
     workers: int = 1
     ray: str | None = None
+    camera: str = "clean"
+    quality: str = DEFAULT_QUALITY
+    device: str | None = "auto"
+    people: str = DEFAULT_BODY_MODEL
 
     def hour_range(self) -> tuple[float, float]:
         """Parsed ``hours``."""
@@ -105,7 +128,7 @@ class RenderConfig:
         if w * h > MAX_PIXELS:
             raise UsageError(f"--resolution {w}x{h}: larger than 4096x4096")
         for name in ("sequences", "frames", "samples"):
-            if getattr(self, name) < 1:
+            if getattr(self, name) is not None and getattr(self, name) < 1:
                 raise UsageError(f"--{name} {getattr(self, name)}: must be at least 1")
         if self.sequences > 100000 or self.frames > 100000:
             raise UsageError("--sequences and --frames must be at most 100000")
@@ -119,11 +142,24 @@ class RenderConfig:
             raise UsageError("--overwrite and --resume exclude each other")
         if not 0 <= int(self.seed) <= MAX_SEED:
             raise UsageError(f"--seed {self.seed}: must be between 0 and 2^63-1")
+        if self.camera not in CAMERAS:
+            raise UsageError(f"--camera {self.camera!r}: must be one of {', '.join(CAMERAS)}")
         check_site(self.site)
+        check_body_model(self.people)
+        if self.people == "anny":
+            from synthgen.assets.bodies.anny_model import check_cache
+
+            check_cache()
         if self.backend not in BACKENDS:
             raise UsageError(f"--backend {self.backend!r}: unknown backend (known: {', '.join(BACKENDS)})")
         preset_path(self.scene)
+        self.rgb_quality()
+        check_device(self.backend, self.device, probe=not self.ray)
         check_output_dir(self.out)
+
+    def rgb_quality(self) -> Quality:
+        """The Cycles RGB settings: ``quality``'s, with ``samples`` when given."""
+        return get_quality(self.quality, self.samples)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-safe resolved config (what ``dataset.json`` records)."""
@@ -131,6 +167,11 @@ class RenderConfig:
         d["resolution"] = list(self.resolution)
         for transient in ("overwrite", "resume", "out", "workers", "ray"):
             d.pop(transient)
+        d["samples"] = self.rgb_quality().samples   # what the quality resolved to
+        if d.get("camera") == "clean":
+            d.pop("camera")   # clean datasets keep the dataset.json they always had
+        if d.get("people") == DEFAULT_BODY_MODEL:
+            d.pop("people")   # and so do primitive-people datasets
         return d
 
 

@@ -17,9 +17,12 @@ from typing import Callable
 from synthgen.dataset import format as fmt
 from synthgen.errors import UsageError
 from synthgen.render.annotate import frame_metadata, people_annotations
+from synthgen.render.camera_effects import (CctvCamera, EffectsState, dataset_render_size, effect_ranges,
+                                           sample_camera_effects)
 from synthgen.render.config import RenderConfig
 from synthgen.scene.crowd import PlacementError
-from synthgen.scene.model import Scene, person_geometry
+from synthgen.scene.model import Scene, people_geometry
+from synthgen.scene.presets import load_preset
 from synthgen.scene.sampling import sample_scene, sequence_seed
 
 #: ``report(sequence, frame, visible_people)``, called after each completed frame
@@ -60,7 +63,7 @@ class RenderJob:
         try:
             return sample_scene(self.preset, seed=sequence_seed(self.config.seed, seq), crowd=self.crowd,
                                 hours=self.hours, width=width, height=height, frames=self.config.frames,
-                                fps=self.config.fps, site=self.config.site)
+                                fps=self.config.fps, site=self.config.site, people=self.config.people)
         except PlacementError as exc:
             raise UsageError(f"--crowd {self.crowd}: {exc} in preset {self.preset['name']}") from None
 
@@ -91,48 +94,168 @@ def render_sequence(job: RenderJob, seq: int, backend, scene: Scene | None = Non
     else:
         scene = scene if scene is not None else job.scene(seq)
         fmt.write_json(saved, scene.to_dict())
-    geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[frames[0]])]
-    backend.build(scene, scene.geometry(), geometry)
+    def posed(f: int) -> list:
+        return people_geometry(scene, f)
+
+    geometry = posed(frames[0])
+    camera = cctv_camera(job, scene) if job.config.camera == "cctv" else None
+    # --camera cctv: the backend renders the wider pinhole view the lens is resampled from
+    built = scene if camera is None else replace(scene, camera=camera.lens.render_camera(scene.camera))
+    backend.build(built, scene.geometry(), geometry)
+    if camera is None:
+        return _render_overlapped(job, scene, seq, frames, backend, geometry, posed, report)
     rendered = visible_sum = 0
-    for f in frames:
-        if f != frames[0]:
-            geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])]
-        result = backend.render(geometry)
-        visible = write_frame(job.out, scene, seq, f, result, job.config.roi_max_depth, geometry)
+    try:
+        for f in frames:
+            if camera is not None and camera.next_frame != f:
+                _catch_up(job, seq, backend, camera, f, posed)
+                geometry = None
+            if f != frames[0] or geometry is None:
+                geometry = posed(f)
+            result = backend.render(geometry)
+            if camera is None:
+                visible = write_frame(job.out, scene, seq, f, result, job.config.roi_max_depth, geometry)
+            else:
+                if f == 0:
+                    fmt.write_png(fmt.pinhole_preview_path(job.out, seq, f), camera.lens.crop_pinhole(result.rgb))
+                frame = camera.process(result, f)
+                lens = None if camera.lens.identity else camera.lens
+                visible = write_frame(job.out, scene, seq, f, frame, job.config.roi_max_depth, geometry,
+                                      lens=lens, dist=camera.effects.dist, camera_effects=frame.meta)
+            rendered += 1
+            visible_sum += visible
+            if report is not None:
+                report(seq, f, visible)
+    finally:
+        if camera is not None:
+            camera.close()
+    return rendered, visible_sum
+
+
+def _render_overlapped(job: RenderJob, scene: Scene, seq: int, frames: list[int], backend, geometry: list,
+                       posed: Callable[[int], list], report: Report | None) -> tuple[int, int]:
+    """Render ``frames`` in order, overlapping the CPU work around each render with the render.
+
+    Cycles releases the GIL while it renders, so one helper thread poses frame ``f + 1``'s
+    people and annotates and writes frame ``f - 1`` meanwhile: the render no longer waits for
+    Python (the whole frame on a GPU; Cycles' serial phases on the CPU).  The thread runs its
+    tasks in submission order, so frames are written and appended to the manifest in order;
+    a write error surfaces one frame later, and frames already rendered are still written
+    when a later render fails.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    rendered = visible_sum = 0
+
+    def collect(write, f: int) -> None:
+        nonlocal rendered, visible_sum
+        visible = write.result()
         rendered += 1
         visible_sum += visible
         if report is not None:
             report(seq, f, visible)
+
+    with ThreadPoolExecutor(1, thread_name_prefix="synthgen-frame") as helper:
+        pending = None   # (future of write_frame, frame)
+        for k, f in enumerate(frames):
+            following = helper.submit(posed, frames[k + 1]) if k + 1 < len(frames) else None
+            result = backend.render(geometry)
+            if pending is not None:
+                collect(*pending)
+            pending = (helper.submit(write_frame, job.out, scene, seq, f, result, job.config.roi_max_depth,
+                                     geometry), f)
+            geometry = following.result() if following is not None else None
+        if pending is not None:
+            collect(*pending)
     return rendered, visible_sum
 
 
+def cctv_camera(job: RenderJob, scene: Scene) -> CctvCamera:
+    """Sequence ``scene``'s CCTV camera model (``--camera cctv``), its effects drawn from their own stream."""
+    width, height = job.config.resolution
+    effects = sample_camera_effects(effect_ranges(scene.preset), scene.camera, seed=scene.seed,
+                                    sun_elevation=scene.sun_elevation, indoor=bool(scene.preset.get("indoor")),
+                                    frames=job.config.frames,
+                                    canvas=dataset_render_size(job.preset, width, height))
+    camera = CctvCamera(effects, scene.camera, scene.seed, scene.fps)
+    camera.restart(0, EffectsState())
+    return camera
+
+
+def _catch_up(job: RenderJob, seq: int, backend, camera: CctvCamera, frame: int, posed) -> None:
+    """Bring ``camera`` to ``frame`` when frames before it were rendered by an earlier run (``--resume``).
+
+    Exposure, white balance and the video stream carry state from frame to
+    frame.  The stream restarts at ``frame``'s keyframe with the exposure and
+    white balance recorded in the metadata of the frame before it; the frames
+    from the keyframe to ``frame`` are rendered again and fed through the camera
+    unwritten, so the result is byte-identical to an uninterrupted render.
+    """
+    start = camera.gop_start(frame)
+    if camera.next_frame is not None and start <= camera.next_frame < frame:
+        start = camera.next_frame     # this run already holds the state part of the way
+    else:
+        before = None
+        if start > 0:
+            path = fmt.pass_path(job.out, seq, start - 1, "meta")
+            try:
+                before = fmt.read_json(path) if path.exists() else None
+            except fmt.FormatError:
+                before = None
+        camera.restart(start, EffectsState.from_meta(before))
+    for w in range(start, frame):
+        camera.rgb(backend.render(posed(w)).rgb, w)
+
+
+def backend_size(config: RenderConfig, preset: dict | None = None) -> tuple[int, int]:
+    """The image size the backend renders: the output size, or under ``--camera cctv`` the wider
+    pinhole canvas every lens the preset's ranges can draw is resampled from."""
+    width, height = config.resolution
+    if getattr(config, "camera", "clean") != "cctv":
+        return width, height
+    return dataset_render_size(preset if preset is not None else load_preset(config.scene), width, height)
+
+
 def write_frame(out: Path, scene: Scene, seq: int, frame: int, result, roi_max_depth: float,
-                geometry: list | None = None) -> int:
+                geometry: list | None = None, lens=None, dist=None, camera_effects: dict | None = None) -> int:
     """Annotate one rendered frame and write it (see :func:`synthgen.dataset.format.write_frame_files`).
 
     ``geometry`` (the frame's posed people) adds joints, visible fractions and
-    truncation to the annotations.  Returns the number of visible people.
+    truncation to the annotations.  ``lens`` (a distorting
+    :class:`synthgen.render.lens.LensWarp`), ``dist`` and ``camera_effects`` are
+    those of ``--camera cctv`` (``result`` then holds the distorted passes).
+    Returns the number of visible people.
     """
-    people = people_annotations(scene, frame, result.instance, result.depth, geometry)
-    meta = frame_metadata(scene, seq, frame, people)
+    people = people_annotations(scene, frame, result.instance, result.depth, geometry, lens=lens)
+    meta = frame_metadata(scene, seq, frame, people, dist=dist, camera_effects=camera_effects)
     fmt.write_frame_files(out, seq, frame, rgb=result.rgb, depth=result.depth, instance=result.instance,
                           semantic=result.semantic, meta=meta, roi_max_depth=roi_max_depth)
     return sum(1 for p in people if p["bbox"] is not None)
 
 
-def make_backend(config: RenderConfig, threads: int = 0):
-    """A new backend of ``config.backend`` at the configured size and samples."""
-    from synthgen.backends import RenderSettings, get_backend
+def make_backend(config: RenderConfig, threads: int = 0, worker: int | None = None):
+    """A new backend of ``config.backend`` at the configured size, quality and device.
 
-    width, height = config.resolution
-    return get_backend(config.backend)(RenderSettings(width, height, config.samples, threads))
+    ``worker`` (0-based, ``--workers`` only) pins that worker to one GPU of several,
+    round robin; without it every GPU of the device kind renders together.
+    """
+    from synthgen.backends import RenderSettings, get_backend, resolve_device
+
+    width, height = backend_size(config)
+    device = resolve_device(config.backend, config.device)   # probed in this process: its own GPUs
+    if device is not None and worker is not None:
+        device = device.pinned(worker)
+    return get_backend(config.backend)(RenderSettings(width, height, config.samples, threads,
+                                                      quality=config.quality, device=device))
 
 
 _worker_backend = None
 
 
-def worker_backend(config: RenderConfig, threads: int = 0):
+def worker_backend(config: RenderConfig, threads: int = 0, worker: int | None = None):
     """The backend of a worker process (``--workers``, Ray): built on first use, then reused.
+
+    ``worker`` is the process's slot (``--workers``), which picks its GPU (:func:`make_backend`).
 
     Spawned and Ray worker processes may inherit the parent's ``sys.path``, which holds
     Blender's script folders once bpy was imported there; their internal ``bpy`` package
@@ -141,5 +264,5 @@ def worker_backend(config: RenderConfig, threads: int = 0):
     global _worker_backend
     if _worker_backend is None:
         sys.path[:] = [p for p in sys.path if "blender" not in p.lower() and f"{os.sep}bpy{os.sep}" not in p]
-        _worker_backend = make_backend(config, threads)
+        _worker_backend = make_backend(config, threads, worker)
     return _worker_backend

@@ -20,6 +20,8 @@ continues; what was complete stays valid.
 
 from __future__ import annotations
 
+import dataclasses
+import os
 import shutil
 import sys
 import time
@@ -119,9 +121,13 @@ def render_dataset(config: RenderConfig, progress: bool = True,
     OutputError
         A write failed; completed frames stay listed and ``--resume`` continues.
     """
-    from synthgen.backends import get_backend
+    from synthgen.backends import get_backend, resolve_device
 
     config.validate()
+    device = resolve_device(config.backend, config.device)
+    # record (and hand the workers) the kind auto resolved to, None where no Cycles renders:
+    # resuming the same command on the same machine resolves the same way, so the configs match
+    config = dataclasses.replace(config, device=device.kind if device is not None else None)
     preset = load_preset(config.scene)
     crowd = int(config.crowd if config.crowd is not None else preset.get("crowd", {}).get("default", 200))
     resolved = config.to_dict()
@@ -150,6 +156,9 @@ def render_dataset(config: RenderConfig, progress: bool = True,
         job = RenderJob(out, config, preset, crowd, job.hours, frozenset(done))
         tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
         first_scene = first[1] if tasks and tasks[0] == first[0] else None
+        if device is not None and tasks and progress:   # --quiet: errors only
+            print(f"synthgen render: device: {device.describe()}"
+                  + (f", {os.cpu_count()} CPU threads" if not device.is_gpu else ""), file=sys.stderr, flush=True)
         return _execute(job, tasks, first_scene, len(done), progress, on_frame)
 
 

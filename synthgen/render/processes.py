@@ -1,5 +1,9 @@
 """Local parallel rendering: N worker processes, each with its own Blender.
 
+With a GPU device and several GPUs, worker ``k`` renders on GPU ``k mod G``
+alone (:meth:`synthgen.backends.devices.DeviceChoice.pinned`), so N workers on
+N GPUs use one GPU each.
+
 Work units are sequences.  Scenes are seeded from (dataset seed, sequence),
 so the output is the same whatever the number of workers or the order in
 which they finish.  Workers append to the manifest themselves (each append is
@@ -18,9 +22,10 @@ from synthgen.render.job import RenderJob, Report, render_sequence, worker_backe
 _reports = None
 
 
-def _init_worker(config, threads: int, reports) -> None:
+def _init_worker(config, threads: int, reports, slots) -> None:
     global _reports
-    worker_backend(config, threads)
+    # each worker takes one slot number, which pins it to one GPU when there are several
+    worker_backend(config, threads, slots.get())
     _reports = reports
 
 
@@ -41,8 +46,11 @@ def render_parallel(job: RenderJob, tasks: list[int], report: Report, workers: i
     ctx = mp.get_context("spawn")   # a fresh interpreter per worker: bpy is not fork-safe
     with ctx.Manager() as manager:
         reports = manager.Queue()
+        slots = manager.Queue()
+        for slot in range(workers):
+            slots.put(slot)
         with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
-                                 initargs=(job.config, threads, reports)) as pool:
+                                 initargs=(job.config, threads, reports, slots)) as pool:
             attempts = {seq: 0 for seq in tasks}
             pending = {pool.submit(_render_task, job, seq): seq for seq in tasks}
             try:

@@ -5,10 +5,15 @@ Optional: ``pip install .[ray]``.  Work units are sequences, seeded from
 the output.  Workers write to the shared output path themselves; a task first
 re-reads the manifest, so a retried task renders only the frames that are
 still missing and the manifest never holds a frame twice.
+
+With a GPU ``--device`` each task asks Ray for one GPU (``num_gpus=1``): Ray runs
+it on a node with a free GPU and sets ``CUDA_VISIBLE_DEVICES`` (AMD:
+``ROCR_VISIBLE_DEVICES``) to it, so the task's Blender sees that GPU alone.
 """
 
 from __future__ import annotations
 
+from synthgen.backends import CYCLES_BACKENDS
 from synthgen.errors import UsageError
 from synthgen.render.job import RenderJob, Report, render_sequence, worker_backend
 
@@ -32,8 +37,15 @@ def render_ray(job: RenderJob, tasks: list[int], report: Report, address: str, r
     if started_here:
         ray.init(address=None if address == "local" else address, ignore_reinit_error=True,
                  log_to_driver=False, include_dashboard=False)
+    options = {"max_retries": retries, "retry_exceptions": True}
+    if job.config.backend in CYCLES_BACKENDS and job.config.device not in ("auto", "cpu"):
+        if not ray.cluster_resources().get("GPU"):
+            if started_here:
+                ray.shutdown()
+            raise UsageError(f"--device {job.config.device}: the Ray cluster at {address} has no GPUs")
+        options["num_gpus"] = 1   # one GPU per task; Ray picks the node and hides the other GPUs
     # one CPU-wide task per worker node slot: Cycles itself uses every thread it gets
-    remote = ray.remote(max_retries=retries, retry_exceptions=True)(_render_sequence_task)
+    remote = ray.remote(**options)(_render_sequence_task)
     try:
         pending = [remote.remote(job, seq) for seq in tasks]
         while pending:

@@ -21,7 +21,8 @@ _SUBPIXEL = 4         # cv2 fixed-point bits for the large ones
 
 
 def silhouette_counts(people, K: np.ndarray, world_to_camera: np.ndarray, width: int,
-                      height: int) -> dict[int, tuple[int, bool]]:
+                      height: int, weights: np.ndarray | None = None,
+                      in_view=None) -> dict[int, tuple[int, bool]]:
     """Pixels each person would cover in the image with no occluder, and truncation.
 
     Parameters
@@ -32,6 +33,13 @@ def silhouette_counts(people, K: np.ndarray, world_to_camera: np.ndarray, width:
         (3, 3) intrinsics and (4, 4) extrinsics.
     width, height : int
         Image size.
+    weights : (height, width) int, optional
+        Count each covered pixel this many times (a lens: ``K`` and the size are
+        then the wider pinhole render's, and ``weights`` how many output pixels
+        each of its pixels feeds, see :class:`synthgen.render.lens.LensWarp`).
+    in_view : callable, optional
+        ``in_view(camera_points, near) -> (N,) bool``: which vertices the output
+        image shows (a lens); default: in front and inside ``width x height``.
 
     Returns
     -------
@@ -51,15 +59,22 @@ def silhouette_counts(people, K: np.ndarray, world_to_camera: np.ndarray, width:
             continue
         with np.errstate(divide="ignore", invalid="ignore"):
             uv = (cam @ K.T)[:, :2] / cam[:, 2:3]
-        keep = in_front[person.faces].all(axis=1)
-        tris = uv[person.faces[keep]]                             # (F, 3, 2)
-        visible_uv = uv[in_front]
-        outside = (~in_front).any() or bool(
-            (visible_uv[:, 0] < -0.5).any() or (visible_uv[:, 0] > width - 0.5).any()
-            or (visible_uv[:, 1] < -0.5).any() or (visible_uv[:, 1] > height - 0.5).any())
+        if in_front.all():   # the usual case; skips a slow reduction over each face's corners
+            tris = uv[person.faces]                               # (F, 3, 2)
+        else:
+            tris = uv[person.faces[in_front[person.faces].all(axis=1)]]
+        if in_view is not None:
+            outside = bool((~in_view(cam, _NEAR)).any())
+        else:
+            visible_uv = uv[in_front]
+            outside = (~in_front).any() or bool(
+                (visible_uv[:, 0] < -0.5).any() or (visible_uv[:, 0] > width - 0.5).any()
+                or (visible_uv[:, 1] < -0.5).any() or (visible_uv[:, 1] > height - 0.5).any())
         pixels, box = _rasterize(tris, mask)
         if box is not None:
             x0, y0, x1, y1 = box
+            if weights is not None:
+                pixels = int(weights[y0:y1, x0:x1][mask[y0:y1, x0:x1] > 0].sum())
             mask[y0:y1, x0:x1] = 0
         out[person.id] = (pixels, bool(outside and pixels > 0))
     return out
@@ -71,8 +86,9 @@ def _rasterize(tris: np.ndarray, mask: np.ndarray) -> tuple[int, tuple[int, int,
     height, width = mask.shape
     if len(tris) == 0:
         return 0, None
-    lo = np.ceil(tris.min(axis=1)).astype(np.int64)
-    hi = np.floor(tris.max(axis=1)).astype(np.int64)
+    # corner by corner: numpy reduces a length-3 middle axis six times slower (same values)
+    lo = np.ceil(np.minimum(np.minimum(tris[:, 0], tris[:, 1]), tris[:, 2])).astype(np.int64)
+    hi = np.floor(np.maximum(np.maximum(tris[:, 0], tris[:, 1]), tris[:, 2])).astype(np.int64)
     lo = np.maximum(lo, 0)
     hi[:, 0] = np.minimum(hi[:, 0], width - 1)
     hi[:, 1] = np.minimum(hi[:, 1], height - 1)

@@ -81,11 +81,22 @@ class Person:
         Height, build, skin, hair, clothes, accessories.
     group : str
         ``"queue"``, ``"cluster"`` or ``"sparse"``: how the crowd placed them.
+    body : dict or None
+        ``None`` for the primitive people; for ``--people anny`` the body's parameters
+        (``model``, ``gender``, ``age``, ``muscle``, ``weight``, ``height``, ``proportions``:
+        anny's phenotype, which rebuilds the body exactly; ``years``; ``topology``, its
+        level of detail; ``stature_m``, the height in metres it produces).
     """
 
     id: int
     appearance: humans.Appearance
     group: str = "sparse"
+    body: dict | None = None
+
+    @property
+    def height(self) -> float:
+        """Standing height in metres (soles to the top of the head)."""
+        return float(self.body["stature_m"]) if self.body else float(self.appearance.height)
 
 
 @dataclass
@@ -126,6 +137,8 @@ class Scene:
     fps: float = 10.0
     #: Built geometry, cached by :func:`sample_scene` (not serialised; rebuilt from ``preset`` and ``seed``).
     environment: "Environment | None" = field(default=None, repr=False, compare=False)
+    #: Rest shapes of ``--people anny`` bodies, built on first use by :func:`people_geometry`.
+    bodies: object = field(default=None, repr=False, compare=False)
 
     def geometry(self) -> "Environment":
         """The static environment geometry (built on first use)."""
@@ -141,13 +154,16 @@ class Scene:
     def to_dict(self) -> dict:
         return {
             "scene_version": SCENE_VERSION,
-            "preset": {k: v for k, v in self.preset.items() if not k.startswith("_")},
+            # the [people] age mix only matters to anny bodies: primitive scenes keep the scene.json they had
+            "preset": {k: v for k, v in self.preset.items()
+                       if not k.startswith("_") and (k != "people" or any(p.body for p in self.people))},
             "seed": self.seed, "camera": self.camera.to_dict(), "hour": self.hour,
             "sun": {"elevation": self.sun_elevation, "azimuth": self.sun_azimuth},
             "site": {"latitude": self.site.latitude, "longitude": self.site.longitude,
                      "date": self.site.date, "timezone": self.site.timezone},
             "fps": self.fps,
-            "people": [{"id": p.id, "group": p.group, "appearance": p.appearance.to_dict()} for p in self.people],
+            "people": [{"id": p.id, "group": p.group, "appearance": p.appearance.to_dict(),
+                        **({"body": p.body} if p.body else {})} for p in self.people],
             "frames": [[s.to_dict() for s in states] for states in self.frames],
         }
 
@@ -157,8 +173,8 @@ class Scene:
             preset=d["preset"], seed=int(d["seed"]), camera=Camera.from_dict(d["camera"]),
             hour=float(d["hour"]), sun_elevation=float(d["sun"]["elevation"]),
             sun_azimuth=float(d["sun"]["azimuth"]), site=Site(**d["site"]),
-            people=[Person(int(p["id"]), humans.Appearance.from_dict(p["appearance"]), p.get("group", "sparse"))
-                    for p in d["people"]],
+            people=[Person(int(p["id"]), humans.Appearance.from_dict(p["appearance"]), p.get("group", "sparse"),
+                           p.get("body")) for p in d["people"]],
             frames=[[PersonState.from_dict(s) for s in states] for states in d["frames"]],
             fps=float(d.get("fps", 10.0)),
         )
@@ -304,6 +320,9 @@ class PersonGeometry:
         Material names of this mesh.
     joints : dict[str, (3,) ndarray]
         World joint positions.
+    body_model : str
+        ``"primitive"`` or ``"anny"`` (whose joints add the COCO keypoints, and whose
+        annotations add self-occlusion and ``bbox_amodal``).
     """
 
     id: int
@@ -313,6 +332,7 @@ class PersonGeometry:
     face_materials: np.ndarray
     materials: list[str]
     joints: dict[str, np.ndarray]
+    body_model: str = "primitive"
 
     @property
     def mesh(self) -> trimesh.Trimesh:
@@ -322,7 +342,10 @@ class PersonGeometry:
 
 
 def person_geometry(person: Person, state: PersonState) -> PersonGeometry:
-    """Posed world-space mesh of ``person`` in ``state``."""
+    """Posed world-space mesh of ``person`` in ``state`` (for a whole crowd prefer :func:`people_geometry`)."""
+    if person.body:
+        scene = Scene({}, 0, None, 0.0, 0.0, 0.0, Site(), [person], [[state]])
+        return people_geometry(scene, 0)[0]
     local = humans.build_person(person.appearance, state.pose)
     world = humans.person_to_world(local, state.position, state.heading)
     materials: list[str] = []
@@ -335,3 +358,33 @@ def person_geometry(person: Person, state: PersonState) -> PersonGeometry:
     return PersonGeometry(person.id, np.asarray(merged.vertices), np.asarray(merged.faces),
                           np.asarray(merged.visual.vertex_colors, dtype=np.uint8),
                           np.concatenate(face_materials), materials, world.joints)
+
+
+def people_geometry(scene: Scene, frame: int) -> list[PersonGeometry]:
+    """Every person of ``scene`` posed at ``frame``, in ``scene.people`` order.
+
+    Primitive people are built one by one (:func:`person_geometry`); anny bodies are
+    built once per scene (rest shapes, clothing; cached in ``scene.bodies``) and posed
+    together in one batched rig pass per level of detail.
+    """
+    states = scene.frames[frame]
+    skinned = [i for i, p in enumerate(scene.people) if p.body]
+    out: list = [None] * len(scene.people)
+    if skinned:
+        from synthgen.assets.bodies.anny_crowd import AnnyCrowd
+
+        if scene.bodies is None:
+            scene.bodies = AnnyCrowd([scene.people[i].body for i in skinned],
+                                     [scene.people[i].appearance for i in skinned],
+                                     seeds=[scene.seed * 65536 + scene.people[i].id for i in skinned])
+        crowd = scene.bodies
+        posed = crowd.pose([states[i].pose for i in skinned], np.array([states[i].position for i in skinned]),
+                           np.array([states[i].heading for i in skinned]))
+        for k, i in enumerate(skinned):
+            fixed = crowd.people[k]
+            out[i] = PersonGeometry(scene.people[i].id, posed[k][0], fixed.faces, fixed.colors,
+                                    fixed.face_materials, crowd.materials, posed[k][1], "anny")
+    for i, p in enumerate(scene.people):
+        if out[i] is None:
+            out[i] = person_geometry(p, states[i])
+    return out

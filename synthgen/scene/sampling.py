@@ -38,7 +38,7 @@ def expand_preset(preset: dict, rng: np.random.Generator) -> dict:
 
 
 def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, float], width: int, height: int,
-                 frames: int = 1, fps: float = 10.0, site: Site = Site()) -> Scene:
+                 frames: int = 1, fps: float = 10.0, site: Site = Site(), people: str = "primitive") -> Scene:
     """Draw one sequence's scene from a preset.
 
     Parameters
@@ -60,6 +60,10 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
         Frame rate of the sequence.
     site : Site
         Where and when, for the sun.
+    people : str
+        Body model (:mod:`synthgen.assets.bodies`): ``primitive`` or ``anny`` (phenotypes
+        from the preset's ``[people]`` age mix, drawn from their own random stream, so the
+        primitive crowd's draws are unchanged).
     """
     rng = np.random.default_rng(seed)
     preset = expand_preset(preset, np.random.default_rng([seed, 1]))
@@ -71,14 +75,16 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
     walkable = [np.asarray(w["polygon"], dtype=float) for w in preset["walkable"]]
 
     crowd_cfg = preset.get("crowd", {})
-    people, states = [], []
+    people_model, people, states = people, [], []
     radii = np.empty(crowd)
     for i in range(crowd):
         appearance = humans.sample_appearance(rng)
         people.append(Person(i + 1, appearance))
     poses = [humans.sample_pose(rng) for _ in range(crowd)]
+    footprint = _anny_bodies(people, preset, seed) if people_model == "anny" else None
     for i in range(crowd):
-        radii[i] = humans.build_person(people[i].appearance, poses[i]).footprint_radius
+        radii[i] = (humans.build_person(people[i].appearance, poses[i]).footprint_radius if footprint is None
+                    else footprint(people[i], poses[i]))
     for attempt in range(PLACEMENT_ATTEMPTS):
         # random placement can jam in small areas (rooms): retry with new positions, and after
         # the first failure with everybody standing (the smallest footprint)
@@ -93,7 +99,7 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
                 raise
             poses = [p if p.kind == "stand" else humans.Pose("stand") for p in poses]
             radii = np.array([humans.build_person(people[i].appearance, poses[i]).footprint_radius
-                              for i in range(crowd)])
+                              if footprint is None else footprint(people[i], poses[i]) for i in range(crowd)])
     for i, slot in enumerate(slots):
         people[i].group = slot.group
         pose = poses[i]
@@ -108,6 +114,8 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
         tracks = [states]
     else:
         tracks = animate(people, states, radii, preset, free, frames, fps, np.random.default_rng([seed, 4]))
+    if footprint is not None:
+        _choose_detail(people, tracks, camera)
     return Scene(preset=preset, seed=seed, camera=camera, hour=hour, sun_elevation=elevation,
                  sun_azimuth=azimuth, site=site, people=people, frames=tracks, fps=fps, environment=environment)
 
@@ -197,7 +205,7 @@ def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, p
     and whose stride grows with speed; people who stand keep their pose.
     """
     track = simulate(np.array([s.position for s in start]), np.array([s.heading for s in start]),
-                     radii, np.array([p.appearance.height for p in people]), [p.group for p in people],
+                     radii, np.array([p.height for p in people]), [p.group for p in people],
                      preset.get("goals", []), free, frames, fps, rng)
     # idling: standing people turn a little (a few degrees, every few seconds) and cheering
     # people wave; their feet stay where they are
@@ -226,3 +234,35 @@ def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, p
     return out
 
 
+
+
+def _anny_bodies(people: list[Person], preset: dict, seed: int):
+    """Give every person an anny body (phenotype from the preset's ``[people]`` mix, its own random
+    stream); returns ``footprint(person, pose) -> radius`` for placement."""
+    from synthgen.assets.bodies import anny_model
+
+    bodies = anny_model.sample_bodies(np.random.default_rng([seed, 5]), len(people), preset.get("people") or None)
+    heights, _ = anny_model.measure(bodies)
+    for person, body, h in zip(people, bodies, heights):
+        person.body = {**body, "topology": anny_model.TOPOLOGIES[0], "stature_m": round(float(h), 4)}
+
+    def footprint(person: Person, pose: humans.Pose) -> float:
+        # horizontal reach of the body about its axis: shoulders and hanging arms, a step when walking
+        h, w = person.body["stature_m"], person.body["weight"]
+        return h * (0.16 + 0.06 * w + (0.08 * pose.stride if pose.kind == "walk" else 0.0))
+
+    return footprint
+
+
+def _choose_detail(people: list[Person], tracks: list[list[PersonState]], camera: Camera) -> None:
+    """Level of detail of each anny body: from the largest projected height over the sequence."""
+    from synthgen.assets.bodies import anny_model
+
+    for i, person in enumerate(people):
+        xy = np.array([states[i].position for states in tracks])
+        feet = np.concatenate([xy, np.zeros((len(xy), 1))], axis=1)
+        uv, z = project(np.concatenate([feet, feet + [0.0, 0.0, person.height]]), camera.K, camera.world_to_camera)
+        n = len(xy)
+        ahead = (z[:n] > 0.05) & (z[n:] > 0.05)
+        span = np.abs(uv[:n, 1] - uv[n:, 1])[ahead].max() if ahead.any() else 0.0
+        person.body["topology"] = anny_model.select_topology(float(span))

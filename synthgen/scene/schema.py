@@ -21,6 +21,7 @@ import typing
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+from synthgen.assets.bodies import DEFAULT_MIX
 from synthgen.errors import UsageError
 
 #: A ground polygon: at least three [x, y] points, metres.
@@ -90,6 +91,46 @@ class CrowdSettings:
 
 
 @dataclass(frozen=True)
+class PeopleMix:
+    """Age mix of ``--people anny`` crowds: relative weights of the age groups
+    (children 3-12 years, teens 13-17, adults 18-59, elderly 60-88); a group not given
+    keeps its default weight (:data:`synthgen.assets.bodies.DEFAULT_MIX`)."""
+
+    children: float = DEFAULT_MIX["children"]
+    teens: float = DEFAULT_MIX["teens"]
+    adults: float = DEFAULT_MIX["adults"]
+    elderly: float = DEFAULT_MIX["elderly"]
+
+
+@dataclass(frozen=True)
+class CameraEffectsRanges:
+    """Ranges the ``--camera cctv`` effects are drawn from, once per sequence.
+
+    Every key is optional; an absent ``[camera_effects]`` table takes these
+    defaults.  Ranges are ``[lo, hi]``; :data:`_RANGE_LIMITS` bounds them.  What
+    each effect does: :mod:`synthgen.render.camera_effects` and ``docs/format.md``.
+    """
+
+    barrel: Range = (0.01, 0.06)                   # fraction the image corner is pulled in (< 0: pincushion)
+    tangential: Range = (-0.0005, 0.0005)          # p1 and p2 (decentring), each drawn from this
+    chromatic_aberration_px: Range = (0.3, 1.0)    # red/blue offset at the image corner, pixels
+    vignetting: Range = (0.10, 0.35)               # light lost at the image corner, fraction
+    full_well_e: Range = (2000.0, 6000.0)          # electrons at full scale and unit gain (shot noise)
+    read_noise_e: Range = (1.0, 3.0)               # read noise, electrons rms
+    exposure_target: Range = (0.08, 0.13)          # mean linear luminance auto-exposure aims for
+    exposure_speed: Range = (0.25, 0.6)            # share of the exposure error corrected per frame
+    white_balance_strength: Range = (0.2, 0.5)     # share of the grey-world warm/cool cast removed
+    white_balance_speed: Range = (0.15, 0.4)       # share of the white-balance error corrected per frame
+    white_balance_tint: Range = (-0.04, 0.04)      # the camera's own red/blue bias, log gain
+    downscale: Range = (0.6, 1.0)                 # stream size / output size (then upscaled back)
+    jpeg_quality: Range = (35.0, 85.0)             # JPEG quality (single frames, and codec = "jpeg")
+    h264_qp: Range = (24.0, 36.0)                  # H.264 constant quantiser (sequences)
+    gop_frames: Range = (8.0, 25.0)                # H.264 keyframe interval, frames
+    shutter_s: Range = (0.004, 0.02)               # exposure time: recorded, not rendered (no motion blur)
+    codec: Literal["auto", "jpeg", "h264"] = "auto"   # auto: H.264 for sequences of 2+ frames, else JPEG
+
+
+@dataclass(frozen=True)
 class Preset:
     """A whole preset file (see ``docs/presets.md``)."""
 
@@ -103,15 +144,41 @@ class Preset:
     props: tuple[dict, ...] = ()
     scatter: tuple[dict, ...] = ()
     crowd: CrowdSettings = field(default_factory=CrowdSettings)
+    camera_effects: CameraEffectsRanges = field(default_factory=CameraEffectsRanges)
+    people: PeopleMix = field(default_factory=PeopleMix)
 
 
 _LIMITS = {   # value ranges the code relies on, by key path suffix
     "crowd.default": (0, 5000),
     "crowd.queue_fraction": (0.0, 1.0),
     "crowd.cluster_fraction": (0.0, 1.0),
+    "people.children": (0.0, 1000.0),
+    "people.teens": (0.0, 1000.0),
+    "people.adults": (0.0, 1000.0),
+    "people.elderly": (0.0, 1000.0),
     "lanes": (1, 20),
     "lane_spacing": (0.3, 10.0),
     "weight": (0.0, math.inf),
+}
+
+
+_RANGE_LIMITS = {   # bounds of [lo, hi] ranges the code relies on, by key path suffix
+    "camera_effects.barrel": (-0.2, 0.25),          # the mapping stays monotonic below 1/3
+    "camera_effects.tangential": (-0.01, 0.01),
+    "camera_effects.chromatic_aberration_px": (0.0, 5.0),
+    "camera_effects.vignetting": (0.0, 0.9),
+    "camera_effects.full_well_e": (100.0, 1e6),
+    "camera_effects.read_noise_e": (0.0, 100.0),
+    "camera_effects.exposure_target": (0.01, 0.9),
+    "camera_effects.exposure_speed": (0.0, 1.0),
+    "camera_effects.white_balance_strength": (0.0, 1.0),
+    "camera_effects.white_balance_speed": (0.0, 1.0),
+    "camera_effects.white_balance_tint": (-0.5, 0.5),
+    "camera_effects.downscale": (0.1, 1.0),
+    "camera_effects.jpeg_quality": (1.0, 100.0),
+    "camera_effects.h264_qp": (0.0, 51.0),
+    "camera_effects.gop_frames": (1.0, 1000.0),
+    "camera_effects.shutter_s": (1e-5, 1.0),
 }
 
 
@@ -136,8 +203,14 @@ def parse(cls: type, data: Any, where: str, path: str = "") -> Any:
             if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
                 raise UsageError(f"{where}: missing {'[' + key + ']' if _is_table(hints[name]) else key!r}")
             continue
-        values[name] = _value(hints[name], data[name], where, key)
+        values[name] = _value(_ALIASES.get(f.type, hints[name]) if isinstance(f.type, str) else hints[name],
+                              data[name], where, key)
     return cls(**values)
+
+
+#: ``typing.get_type_hints`` rebuilds a bare ``tuple[float, float]`` annotation, losing which
+#: alias it was (Range and Point are equal); the written annotation tells them apart.
+_ALIASES = {"Range": Range, "Point": Point, "Polygon": Polygon}
 
 
 def _is_table(hint: Any) -> bool:
@@ -163,6 +236,9 @@ def _value(hint: Any, value: Any, where: str, key: str) -> Any:
         pair = _numbers(value, 2, where, key, "[lo, hi] numbers" if hint is Range else "[x, y] numbers")
         if hint is Range and pair[0] > pair[1]:
             raise UsageError(f"{where}: {key} must be [lo, hi] with lo <= hi, got {list(value)}")
+        for suffix, (lo, hi) in (_RANGE_LIMITS.items() if hint is Range else ()):
+            if (key == suffix or key.endswith("." + suffix)) and not (lo <= pair[0] and pair[1] <= hi):
+                raise UsageError(f"{where}: {key} must lie within {lo:g}..{hi:g}, got {list(value)}")
         return pair
     if origin is tuple and len(args) == 2 and args[1] is Ellipsis:
         if not isinstance(value, list):

@@ -11,6 +11,11 @@ Writes into ``OUT`` (default ``DIR/inspect``):
   ``roi_max_depth``, and per period the share of sky / beyond-ROI / in-ROI pixels;
 * ``people.png``: people per frame, the visible fraction (``visible_fraction``
   of the people entries, else visible pixels) and box heights of visible people;
+* ``camera_effects.png`` (``--camera cctv`` datasets only): for a few sequences,
+  frame 0 as the pinhole camera saw it (``pinhole_preview/000000.png``, the
+  centre of the wider render the lens is resampled from, i.e. the view of
+  ``--camera clean``), the stored CCTV frame, and its instance pass, with the
+  sampled effects written under each row;
 
 and returns the numbers for the summary table (:meth:`InspectResult.table`).
 
@@ -223,7 +228,65 @@ def inspect_dataset(path: str | os.PathLike, out: str | os.PathLike | None = Non
     result.files.append(out / "depth_histogram.png")
     _save(people_figure(result), out / "people.png")
     result.files.append(out / "people.png")
+    if (ds.header.get("config") or {}).get("camera") == "cctv":
+        sheet = camera_effects_sheet(ds, frames, min(samples, 4), tile_width)
+        if sheet is not None:
+            fmt.write_png(out / "camera_effects.png", sheet)
+            result.files.append(out / "camera_effects.png")
     return result
+
+
+def camera_effects_sheet(ds: Dataset, frames: list[Frame], rows: int = 4,
+                         tile_width: int | None = None) -> np.ndarray | None:
+    """Clean (pinhole) beside CCTV for the first frame of up to ``rows`` sequences (RGB), or None
+    when no sequence has a pinhole preview."""
+    import cv2
+
+    firsts = [f for f in frames if f.index == 0 and fmt.pinhole_preview_path(ds.root, f.sequence, 0).exists()]
+    if not firsts:
+        return None
+    picks = [firsts[i] for i in np.unique(np.linspace(0, len(firsts) - 1, rows).round().astype(int))]
+    meta0 = picks[0].meta
+    tw, th = _tile_size(int(meta0["width"]), int(meta0["height"]), tile_width)
+    gap, cols = 4, 3
+    width = cols * tw + (cols + 1) * gap
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    title = np.full((26, width, 3), 255, np.uint8)
+    for c, text in enumerate(("pinhole (the clean camera's view)", "cctv: as stored", "cctv: instance pass")):
+        cv2.putText(title, text, (gap + c * (tw + gap), 18), font, 0.42, (0, 0, 0), 1, cv2.LINE_AA)
+    parts = [title]
+    for frame in picks:
+        meta = frame.meta
+        fx = meta.get("camera_effects") or {}
+        clean = fmt.read_png(fmt.pinhole_preview_path(ds.root, frame.sequence, 0), "uint8")
+        tiles = [_resize(clean, (tw, th), labels=False), _resize(frame.rgb, (tw, th), labels=False),
+                 _resize(colorize.colorize_instance(frame.instance), (tw, th), labels=True)]
+        tiles[0] = colorize.label(tiles[0], f"{frame.key} {_hours(meta.get('time_of_day'))} {meta.get('period', '')}",
+                                  scale=0.36)
+        row = np.full((th + gap, width, 3), 255, np.uint8)
+        for c, t in enumerate(tiles):
+            row[:th, gap + c * (tw + gap):gap + c * (tw + gap) + tw] = t
+        parts.append(row)
+        parts.append(_effects_caption(fx, width, gap))
+        frame.release()
+    return np.ascontiguousarray(np.concatenate(parts, axis=0))
+
+
+def _effects_caption(fx: dict[str, Any], width: int, gap: int) -> np.ndarray:
+    """One line of text: the main sampled effects of a frame's ``camera_effects``."""
+    import cv2
+
+    lens, comp = fx.get("lens") or {}, fx.get("compression") or {}
+    state = fx.get("frame") or {}
+    codec = (f"H.264 qp {comp.get('qp')}" if comp.get("codec") == "h264" else f"JPEG q{comp.get('quality')}")
+    stream = (fx.get("resample") or {}).get("stream_size") or ["?", "?"]
+    text = (f"barrel {100 * float(lens.get('barrel', 0.0)):.1f}%  k1 {float((lens.get('dist') or [0])[0]):+.3f}  "
+            f"vignetting {100 * float(fx.get('vignetting', 0.0)):.0f}%  "
+            f"sensor gain {float((state.get('sensor') or {}).get('gain', 0.0)):.1f}  "
+            f"{codec} at {stream[0]}x{stream[1]}")
+    strip = np.full((20, width, 3), 255, np.uint8)
+    cv2.putText(strip, text, (gap, 14), cv2.FONT_HERSHEY_SIMPLEX, 0.38, (40, 40, 40), 1, cv2.LINE_AA)
+    return strip
 
 
 def pick_samples(ds: Dataset, frames: list[Frame], samples: int) -> list[Frame]:

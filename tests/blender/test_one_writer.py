@@ -22,8 +22,10 @@ _HOLD = ("import sys, time; from synthgen.dataset.lock import DatasetLock; l = D
 
 
 def run(capsys, *args):
+    """Exit code and the stderr lines, less the status line naming the render device."""
     code = main(list(args))
-    return code, capsys.readouterr().err.strip().splitlines()
+    lines = capsys.readouterr().err.strip().splitlines()
+    return code, [line for line in lines if not line.startswith("synthgen render: device:")]
 
 
 def _hold_lock(path: Path) -> subprocess.Popen:
@@ -58,7 +60,8 @@ def test_two_concurrent_renders(tmp_path):
     first_err = first.communicate(timeout=300)[1]
     assert first.returncode == 0, first_err
     assert second.returncode == 2, second.stderr
-    assert "being written by process" in second.stderr and len(second.stderr.strip().splitlines()) == 1
+    errors = [line for line in second.stderr.splitlines() if "error" in line]
+    assert "being written by process" in second.stderr and len(errors) == 1
     assert verify_dataset(out).ok
     assert len(fmt.read_manifest(out)) == 4 and len((out / fmt.MANIFEST_FILE).read_text().splitlines()) == 4
 

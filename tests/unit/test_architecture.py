@@ -117,4 +117,5 @@ def test_only_the_backends_import_bpy_and_pyrender():
         if "pyrender" in roots or "OpenGL" in roots:
             assert name == "synthgen.backends.raster", name
         if "torch" in roots:
-            assert name == "synthgen.torch" or name.startswith("training"), name
+            # the anny body model (--people anny) runs on torch, imported only when chosen
+            assert name == "synthgen.torch" or name.startswith(("training", "synthgen.assets.bodies.anny")), name

@@ -167,3 +167,15 @@ def test_mot_cli_on_fake_dataset(dataset, tmp_path, capsys):
         rows = (tmp_path / "m" / f"synthgen-{s:04d}" / "gt" / "gt.txt").read_text().splitlines()
         assert len(rows) == 6 and all(len(r.split(",")) == 9 for r in rows)
         assert os.stat(tmp_path / "m" / f"synthgen-{s:04d}" / "img1" / "000001.png").st_nlink == 2
+
+
+def test_kitti_calibration_carries_the_lens_distortion():
+    from synthgen.tools.exports.kitti import calib_text
+
+    K = np.array([[100.0, 0, 79.5], [0, 100.0, 59.5], [0, 0, 1]])
+    def d02(text):
+        line = [row for row in text.splitlines() if row.startswith("D_02")][0]
+        return [float(x) for x in line.split()[1:]]
+
+    assert d02(calib_text(K, 160, 120)) == [0.0] * 5
+    assert d02(calib_text(K, 160, 120, [-0.07, 0.0, 1e-4, -2e-4, 0.0])) == pytest.approx([-0.07, 0.0, 1e-4, -2e-4, 0.0])

@@ -93,7 +93,8 @@ def test_joint_names_order_and_home():
     assert JOINT_NAMES is labels.JOINT_NAMES
     assert JOINT_NAMES[: len(REQUIRED_JOINTS)] == REQUIRED_JOINTS
     assert len(set(JOINT_NAMES)) == len(JOINT_NAMES)
-    assert labels.JOINT_VISIBILITY == ("visible", "occluded", "outside")
+    # "self_occluded" (skinned --people anny bodies only) is appended so the others keep their place
+    assert labels.JOINT_VISIBILITY == ("visible", "occluded", "outside", "self_occluded")
 
 
 def test_option_constants():

@@ -81,6 +81,9 @@ def _edit_meta(root, seq, frame, edit):
     (lambda m: m["people"].pop(0), "not people in the metadata"),
     (lambda m: m.update(width=31), "shape"),
     (lambda m: m["people"][0].update(visible_fraction=1.5), "visible_fraction outside"),
+    (lambda m: m.update(dist=[-0.1, 0.0, 0.0]), "dist is not 5 finite numbers"),
+    (lambda m: m.update(dist=[-0.1, 0.0, 0.0, "k3", 0.0]), "dist is not 5 finite numbers"),
+    (lambda m: m.update(camera_effects="cctv"), "camera_effects is not an object"),
 ])
 def test_metadata_violations(dataset, corrupt, expected):
     _edit_meta(dataset, 1, 1, corrupt)

@@ -14,8 +14,9 @@ Layout::
 * images carry extra fields ``sequence``, ``frame``, ``time_of_day``, ``period``;
 * when people entries have ``joints_2d`` (``[u, v, visibility]`` per joint of
   :data:`synthgen.core.labels.JOINT_NAMES`), annotations get ``keypoints``
-  (``visible`` -> v=2, ``occluded`` -> 1, ``outside`` -> 0 with x = y = 0) and
-  ``num_keypoints``, and the category gets ``keypoints`` and ``skeleton``.  COCO
+  (``visible`` -> v=2, ``occluded`` and ``self_occluded`` -> 1, ``outside`` -> 0 with x = y = 0)
+  and ``num_keypoints``, and the category gets ``keypoints`` and ``skeleton``; datasets of
+  skinned (``--people anny``) people get the 17 COCO keypoints in COCO order instead.  COCO
   puts pixel centres at half-integers, synthgen at integers, so x = u + 0.5, y = v + 0.5.
 
 The annotations are streamed to a temporary file while the frames are read, so
@@ -32,12 +33,12 @@ from typing import Any
 import numpy as np
 from pycocotools import mask as mask_utils
 
-from synthgen.core.labels import JOINT_NAMES
+from synthgen.core.labels import COCO_KEYPOINTS, JOINT_NAMES
 from synthgen.dataset import format as fmt
 from synthgen.tools.exports import ExportError, ExportOptions, ExportResult, frame_stem, iter_frames, place_file
 
 CATEGORY_ID = 1
-VISIBILITY_CODE = {"visible": 2, "occluded": 1, "outside": 0}
+VISIBILITY_CODE = {"visible": 2, "occluded": 1, "self_occluded": 1, "outside": 0}
 
 #: Skeleton edges by joint name (converted to 1-based COCO indices of JOINT_NAMES).
 SKELETON_NAMES: tuple[tuple[str, str], ...] = (
@@ -54,10 +55,30 @@ SKELETON_NAMES: tuple[tuple[str, str], ...] = (
 )
 
 
+#: The COCO person skeleton by keypoint name.
+COCO_SKELETON_NAMES: tuple[tuple[str, str], ...] = (
+    ("left_ankle", "left_knee"), ("left_knee", "left_hip"), ("right_ankle", "right_knee"),
+    ("right_knee", "right_hip"), ("left_hip", "right_hip"), ("left_shoulder", "left_hip"),
+    ("right_shoulder", "right_hip"), ("left_shoulder", "right_shoulder"), ("left_shoulder", "left_elbow"),
+    ("right_shoulder", "right_elbow"), ("left_elbow", "left_wrist"), ("right_elbow", "right_wrist"),
+    ("left_eye", "right_eye"), ("nose", "left_eye"), ("nose", "right_eye"), ("left_eye", "left_ear"),
+    ("right_eye", "right_ear"), ("left_ear", "left_shoulder"), ("right_ear", "right_shoulder"),
+)
+
+
 def skeleton(names: tuple[str, ...]) -> list[list[int]]:
     """COCO ``skeleton``: 1-based index pairs of the edges whose both joints exist."""
     index = {n: i + 1 for i, n in enumerate(names)}
-    return [[index[a], index[b]] for a, b in SKELETON_NAMES if a in index and b in index]
+    edges = COCO_SKELETON_NAMES if tuple(names) == COCO_KEYPOINTS else SKELETON_NAMES
+    return [[index[a], index[b]] for a, b in edges if a in index and b in index]
+
+
+def keypoint_names(joints: Any) -> tuple[str, ...]:
+    """The 17 COCO keypoints in COCO order when ``joints_2d`` has them all (skinned people), else
+    :data:`JOINT_NAMES`."""
+    if isinstance(joints, dict) and all(n in joints for n in COCO_KEYPOINTS):
+        return COCO_KEYPOINTS
+    return tuple(JOINT_NAMES)
 
 
 def encode_mask(mask: np.ndarray) -> dict[str, Any]:
@@ -130,7 +151,7 @@ def export(ds, out: Path, options: ExportOptions) -> ExportResult:
                 if "visible_fraction" in p:
                     ann["visible_fraction"] = p["visible_fraction"]
                 if p.get("joints_2d") is not None:
-                    names = names or tuple(JOINT_NAMES)
+                    names = names or keypoint_names(p["joints_2d"])
                     ann["keypoints"], ann["num_keypoints"] = coco_keypoints(
                         p["joints_2d"], names, f"{frame.path('meta')} person {pid}")
                     n_kp += 1

@@ -51,14 +51,15 @@ def _numbers(values) -> str:
     return " ".join(f"{float(v):.12e}" for v in np.asarray(values, dtype=np.float64).ravel())
 
 
-def calib_text(K: np.ndarray, width: int, height: int) -> str:
-    """A ``calib_cam_to_cam.txt`` for camera 02 (rectified = the camera itself, no distortion)."""
+def calib_text(K: np.ndarray, width: int, height: int, dist=None) -> str:
+    """A ``calib_cam_to_cam.txt`` for camera 02 (rectified = the camera itself; ``D_02`` is the
+    frame's ``dist``, zero unless the dataset was rendered with ``--camera cctv``)."""
     P = np.hstack([np.asarray(K, np.float64), np.zeros((3, 1))])
     return "\n".join([
         "calib_time: synthgen",
         f"S_02: {float(width):.6e} {float(height):.6e}",
         f"K_02: {_numbers(K)}",
-        f"D_02: {_numbers(np.zeros(5))}",
+        f"D_02: {_numbers(np.zeros(5) if dist is None else np.asarray(dist, np.float64))}",
         f"R_02: {_numbers(np.eye(3))}",
         f"T_02: {_numbers(np.zeros(3))}",
         f"S_rect_02: {float(width):.6e} {float(height):.6e}",
@@ -81,7 +82,8 @@ def export(ds, out: Path, options: ExportOptions) -> ExportResult:
         fmt.write_text(drive / "intrinsics" / f"{name}.txt", _numbers(K) + "\n")
         if frame.sequence not in calib_done:
             meta = frame.meta
-            fmt.write_text(drive / "calib_cam_to_cam.txt", calib_text(K, meta["width"], meta["height"]))
+            fmt.write_text(drive / "calib_cam_to_cam.txt",
+                           calib_text(K, meta["width"], meta["height"], meta.get("dist")))
             calib_done.add(frame.sequence)
         frames += 1
         valid += int(np.count_nonzero(png))

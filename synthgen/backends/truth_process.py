@@ -1,0 +1,118 @@
+"""Cycles ground truth on the CPU in a child process, while the parent renders RGB on a GPU.
+
+GPU and CPU intersectors round differently, so depth rendered on a GPU would
+differ from the CPU's in the last bits, and an instance pixel on a triangle edge
+could flip.  With a GPU device the Cycles backend therefore renders only RGB
+itself and leaves the labels to a child process with its own Blender on the CPU
+(one Blender process cannot keep a GPU and a CPU Cycles session alive at once:
+rendering a second scene frees the first one's persistent data).  The child
+renders frame ``f``'s ground truth while the GPU renders frame ``f``'s RGB, so it
+costs wall time only where it is the slower of the two.
+
+This module does not import ``bpy`` at import time: the child first drops
+Blender's script folders that a parent's ``sys.path`` may carry (see
+:func:`synthgen.render.job.worker_backend`), then imports the Cycles backend.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import sys
+from dataclasses import replace
+
+from synthgen.backends import BackendError, RenderSettings, get_backend
+
+
+def _clean_sys_path() -> None:
+    sys.path[:] = [p for p in sys.path if "blender" not in p.lower() and f"{os.sep}bpy{os.sep}" not in p]
+
+
+def _serve(conn, settings: RenderSettings) -> None:
+    """The child: build and render ground truth on request until told to stop."""
+    _clean_sys_path()
+    try:
+        backend = get_backend("cycles")(settings)   # by name: the Cycles backend imports this module
+    except BaseException as exc:  # pragma: no cover - reported to the parent
+        conn.send(("error", f"{type(exc).__name__}: {exc}"))
+        return
+    conn.send(("ready", None))
+    try:
+        while True:
+            message = conn.recv()
+            kind = message[0]
+            try:
+                if kind == "build":
+                    backend.build(*message[1:])
+                    conn.send(("ok", None))
+                elif kind == "render":
+                    conn.send(("ok", backend.render_ground_truth(message[1])))
+                else:
+                    break
+            except Exception as exc:
+                conn.send(("error", f"{type(exc).__name__}: {exc}"))
+    finally:
+        backend.close()
+        conn.close()
+
+
+class GroundTruthProcess:
+    """A child process rendering Cycles ground truth on the CPU (see the module docstring).
+
+    Parameters
+    ----------
+    settings : RenderSettings
+        The parent's settings; the child uses them with the CPU as device.
+    """
+
+    def __init__(self, settings: RenderSettings) -> None:
+        ctx = mp.get_context("spawn")   # a fresh interpreter: bpy is not fork-safe
+        self._conn, child = ctx.Pipe()
+        self._process = ctx.Process(target=_serve, args=(child, replace(settings, device=None)),
+                                    name="synthgen-ground-truth", daemon=True)
+        saved = sys.path[:]
+        _clean_sys_path()   # the child starts with this path: without Blender's folders shadowing bpy
+        try:
+            self._process.start()
+        finally:
+            sys.path[:] = saved
+        child.close()
+        self._pending = False
+        self._reply()
+
+    def _reply(self):
+        try:
+            kind, value = self._conn.recv()
+        except EOFError:
+            raise BackendError("the CPU ground-truth process of the Cycles backend died") from None
+        if kind == "error":
+            raise BackendError(f"CPU ground-truth process: {value}")
+        return value
+
+    def build(self, scene, environment, people) -> None:
+        """Build the same scene in the child (people: frame 0's geometry)."""
+        self._conn.send(("build", scene, environment, people))
+        self._reply()
+
+    def submit(self, people) -> None:
+        """Start rendering the ground truth of ``people`` (returns at once)."""
+        self._conn.send(("render", people))
+        self._pending = True
+
+    def result(self):
+        """(depth, instance, semantic) of the last :meth:`submit`."""
+        self._pending = False
+        return self._reply()
+
+    def close(self) -> None:
+        """Stop the child (it frees its Blender data first)."""
+        try:
+            if self._pending:
+                self._reply()
+            self._conn.send(("close",))
+        except (OSError, EOFError, BrokenPipeError, BackendError):
+            pass
+        self._process.join(timeout=30)
+        if self._process.is_alive():
+            self._process.kill()
+        self._conn.close()
