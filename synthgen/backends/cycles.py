@@ -21,11 +21,9 @@ between renders (persistent data), so a frame re-syncs only the people.
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import os
 import shutil
-import sys
 import tempfile
 
 import numpy as np
@@ -36,6 +34,7 @@ try:
 except ImportError as exc:  # pragma: no cover - exercised only without bpy
     raise ImportError(f"the cycles backend needs the bpy module (pip install bpy==5.0.1): {exc}") from exc
 
+from synthgen.core.console import native_output_silenced
 from synthgen.core.labels import CLASS_IDS
 from synthgen.backends import BackendError, RenderResult, RenderSettings
 from synthgen.backends.devices import Device, DeviceChoice, devices_from_cycles, select_device
@@ -56,26 +55,7 @@ _MATERIAL_PARAMS = {
 }
 
 
-@contextlib.contextmanager
-def _quiet():
-    """Silence Blender's own prints ("Saved: ...", device probing) at the file-descriptor level,
-    so the progress bar stays readable.  ``SYNTHGEN_BLENDER_LOG=1`` keeps them."""
-    if os.environ.get("SYNTHGEN_BLENDER_LOG"):
-        yield
-        return
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = os.dup(1), os.dup(2)
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        os.dup2(devnull, 2)
-        yield
-    finally:
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        for fd in (*saved, devnull):
-            os.close(fd)
+_quiet = native_output_silenced   # Blender prints "Saved: ..." and device probes from C
 
 
 def _reset_blender() -> None:

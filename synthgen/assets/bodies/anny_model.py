@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from synthgen.assets.bodies import DEFAULT_MIX
+from synthgen.core.console import native_output_silenced
 from synthgen.errors import UsageError
 
 #: Full mesh first, then anny's reduced topologies (13718 / 1229 / 615 / 369 vertices).
@@ -79,14 +80,22 @@ _MODELS: dict[str, _Topology] = {}
 _KEYPOINTS: dict[str, object] = {}
 
 
+def _import_anny():
+    """Import anny; its Warp kernels print a banner and a CUDA probe from C on first import."""
+    with native_output_silenced():
+        import warp
+
+        warp.config.log_level = warp.LOG_WARNING   # no "module ... load on device" line per kernel
+        import anny
+        import anny.skinning.warp_skinning  # noqa: F401  (its wp.init() probes for CUDA and says so)
+    return anny
+
+
 def _model(topology: str, checked: bool = False) -> _Topology:
     if topology not in _MODELS:
         if not checked:
             check_cache()
-        import warp
-
-        warp.config.quiet = True   # no banner on every render
-        import anny
+        anny = _import_anny()
         import torch
 
         m = anny.Anny(topology=topology).to(torch.float32)
@@ -135,6 +144,8 @@ def sample_bodies(rng: np.random.Generator, n: int, mix: dict[str, float] | None
         weight, muscle and proportions follow anny's WHO-fitted distributions given the age.
     """
     import torch
+
+    _import_anny()
     from anny.shape_distribution import SimpleShapeDistribution
 
     mix = {**DEFAULT_MIX, **(mix or {})}
