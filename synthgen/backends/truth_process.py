@@ -24,13 +24,18 @@ from dataclasses import replace
 from synthgen.backends import BackendError, RenderSettings, get_backend
 
 
-def _clean_sys_path() -> None:
+def drop_blender_script_paths() -> None:
+    """Remove Blender's script folders from ``sys.path``.
+
+    A process spawned after ``import bpy`` (a ``--workers`` or Ray worker, the label child)
+    inherits them, and their internal ``bpy`` package would shadow the real module.
+    """
     sys.path[:] = [p for p in sys.path if "blender" not in p.lower() and f"{os.sep}bpy{os.sep}" not in p]
 
 
 def _serve(conn, settings: RenderSettings) -> None:
     """The child: build and render ground truth on request until told to stop."""
-    _clean_sys_path()
+    drop_blender_script_paths()
     try:
         backend = get_backend("cycles")(settings)   # by name: the Cycles backend imports this module
     except BaseException as exc:  # pragma: no cover - reported to the parent
@@ -71,7 +76,7 @@ class GroundTruthProcess:
         self._process = ctx.Process(target=_serve, args=(child, replace(settings, device=None)),
                                     name="synthgen-ground-truth", daemon=True)
         saved = sys.path[:]
-        _clean_sys_path()   # the child starts with this path: without Blender's folders shadowing bpy
+        drop_blender_script_paths()   # the child starts with this path: without Blender's folders shadowing bpy
         try:
             self._process.start()
         finally:

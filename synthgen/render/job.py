@@ -8,12 +8,12 @@ this module, never the pipeline that chooses between them.
 
 from __future__ import annotations
 
-import os
 import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
 
+from synthgen.backends.truth_process import drop_blender_script_paths
 from synthgen.dataset import format as fmt
 from synthgen.errors import UsageError
 from synthgen.render.annotate import frame_metadata, people_annotations
@@ -263,6 +263,6 @@ def worker_backend(config: RenderConfig, threads: int = 0, worker: int | None = 
     """
     global _worker_backend
     if _worker_backend is None:
-        sys.path[:] = [p for p in sys.path if "blender" not in p.lower() and f"{os.sep}bpy{os.sep}" not in p]
+        drop_blender_script_paths()
         _worker_backend = make_backend(config, threads, worker)
     return _worker_backend
