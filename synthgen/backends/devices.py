@@ -141,11 +141,6 @@ def select_device(requested: str, available: Iterable[Device]) -> DeviceChoice:
     return DeviceChoice(value, by_kind[value])
 
 
-def gpu_count(choice: DeviceChoice) -> int:
-    """GPUs in ``choice`` (0 for the CPU)."""
-    return len(choice.devices)
-
-
 def devices_from_cycles(entries: Sequence) -> list[Device]:
     """Cycles' ``(name, type, id, ...)`` tuples or preference entries (``.name``, ``.type``,
     ``.id``) -> :class:`Device` list."""

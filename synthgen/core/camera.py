@@ -19,6 +19,13 @@ import numpy as np
 from synthgen.core.polygons import sample_in_polygon
 
 
+def intrinsics(width: int, height: int, focal_px: float) -> np.ndarray:
+    """(3, 3) float64 intrinsics of a centred camera with square pixels, OpenCV convention."""
+    return np.array([[focal_px, 0.0, (width - 1) / 2.0],
+                     [0.0, focal_px, (height - 1) / 2.0],
+                     [0.0, 0.0, 1.0]])
+
+
 @dataclass
 class Camera:
     """A static pinhole camera.
@@ -55,10 +62,7 @@ class Camera:
     @property
     def K(self) -> np.ndarray:
         """(3, 3) float64 intrinsics in pixels, OpenCV convention."""
-        f = self.focal_px
-        return np.array([[f, 0.0, (self.width - 1) / 2.0],
-                         [0.0, f, (self.height - 1) / 2.0],
-                         [0.0, 0.0, 1.0]])
+        return intrinsics(self.width, self.height, self.focal_px)
 
     @property
     def rotation(self) -> np.ndarray:

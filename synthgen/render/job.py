@@ -8,7 +8,6 @@ this module, never the pipeline that chooses between them.
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
@@ -98,37 +97,33 @@ def render_sequence(job: RenderJob, seq: int, backend, scene: Scene | None = Non
         return people_geometry(scene, f)
 
     geometry = posed(frames[0])
-    camera = cctv_camera(job, scene) if job.config.camera == "cctv" else None
-    # --camera cctv: the backend renders the wider pinhole view the lens is resampled from
-    built = scene if camera is None else replace(scene, camera=camera.lens.render_camera(scene.camera))
-    backend.build(built, scene.geometry(), geometry)
-    if camera is None:
+    if job.config.camera != "cctv":
+        backend.build(scene, scene.geometry(), geometry)
         return _render_overlapped(job, scene, seq, frames, backend, geometry, posed, report)
+    camera = cctv_camera(job, scene)
+    # the backend renders the wider pinhole view the lens is resampled from
+    backend.build(replace(scene, camera=camera.lens.render_camera(scene.camera)), scene.geometry(), geometry)
+    lens = None if camera.lens.identity else camera.lens
     rendered = visible_sum = 0
     try:
         for f in frames:
-            if camera is not None and camera.next_frame != f:
+            caught_up = camera.next_frame != f
+            if caught_up:
                 _catch_up(job, seq, backend, camera, f, posed)
-                geometry = None
-            if f != frames[0] or geometry is None:
+            if f != frames[0] or caught_up:   # catching up posed the people for other frames
                 geometry = posed(f)
             result = backend.render(geometry)
-            if camera is None:
-                visible = write_frame(job.out, scene, seq, f, result, job.config.roi_max_depth, geometry)
-            else:
-                if f == 0:
-                    fmt.write_png(fmt.pinhole_preview_path(job.out, seq, f), camera.lens.crop_pinhole(result.rgb))
-                frame = camera.process(result, f)
-                lens = None if camera.lens.identity else camera.lens
-                visible = write_frame(job.out, scene, seq, f, frame, job.config.roi_max_depth, geometry,
-                                      lens=lens, dist=camera.effects.dist, camera_effects=frame.meta)
+            if f == 0:
+                fmt.write_png(fmt.pinhole_preview_path(job.out, seq, f), camera.lens.crop_pinhole(result.rgb))
+            frame = camera.process(result, f)
+            visible = write_frame(job.out, scene, seq, f, frame, job.config.roi_max_depth, geometry,
+                                  lens=lens, dist=camera.effects.dist, camera_effects=frame.meta)
             rendered += 1
             visible_sum += visible
             if report is not None:
                 report(seq, f, visible)
     finally:
-        if camera is not None:
-            camera.close()
+        camera.close()
     return rendered, visible_sum
 
 
@@ -211,7 +206,7 @@ def backend_size(config: RenderConfig, preset: dict | None = None) -> tuple[int,
     """The image size the backend renders: the output size, or under ``--camera cctv`` the wider
     pinhole canvas every lens the preset's ranges can draw is resampled from."""
     width, height = config.resolution
-    if getattr(config, "camera", "clean") != "cctv":
+    if config.camera != "cctv":
         return width, height
     return dataset_render_size(preset if preset is not None else load_preset(config.scene), width, height)
 

@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from synthgen.core import lens as lensmath
-from synthgen.core.camera import Camera, to_camera
+from synthgen.core.camera import Camera, intrinsics, to_camera
 
 #: Extra pinhole pixels kept on each side beyond the furthest ray the distorted image needs
 #: (bilinear taps, nearest-neighbour rounding and chromatic aberration).
@@ -35,11 +35,6 @@ DEFAULT_MAX_HFOV_DEG = 90.0
 def corner_radius(width: int, height: int, focal_px: float) -> float:
     """Normalised radius of the image corner (the outer edge of the corner pixel) for a centred camera."""
     return math.hypot(width / 2.0, height / 2.0) / focal_px
-
-
-def centred_K(width: int, height: int, focal_px: float) -> np.ndarray:
-    """(3, 3) intrinsics of a centred camera with square pixels (as :attr:`Camera.K`)."""
-    return np.array([[focal_px, 0.0, (width - 1) / 2.0], [0.0, focal_px, (height - 1) / 2.0], [0.0, 0.0, 1.0]])
 
 
 def needed_pad(width: int, height: int, K: np.ndarray, dist) -> tuple[float, float]:
@@ -85,7 +80,7 @@ def render_size(width: int, height: int, barrel: tuple[float, float], tangential
     if b == 0.0 and t == 0.0 and barrel[0] >= 0.0:
         return width, height
     focal = 0.5 * width / math.tan(math.radians(max_hfov_deg) / 2.0)
-    K = centred_K(width, height, focal)
+    K = intrinsics(width, height, focal)
     k1 = lensmath.k1_for_barrel(b, corner_radius(width, height, focal))
     pad_x = pad_y = 0.0
     for p1 in (-t, t):

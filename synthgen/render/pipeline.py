@@ -121,13 +121,19 @@ def render_dataset(config: RenderConfig, progress: bool = True,
     OutputError
         A write failed; completed frames stay listed and ``--resume`` continues.
     """
-    from synthgen.backends import get_backend, resolve_device
+    from synthgen.backends import CYCLES_BACKENDS, get_backend, resolve_device
 
     config.validate()
-    device = resolve_device(config.backend, config.device)
-    # record (and hand the workers) the kind auto resolved to, None where no Cycles renders:
-    # resuming the same command on the same machine resolves the same way, so the configs match
-    config = dataclasses.replace(config, device=device.kind if device is not None else None)
+    if config.ray:
+        # the GPUs are on the cluster's nodes: each task resolves --device where it runs
+        device = None
+        if config.backend not in CYCLES_BACKENDS:
+            config = dataclasses.replace(config, device=None)
+    else:
+        device = resolve_device(config.backend, config.device)
+        # record (and hand the workers) the kind auto resolved to, None where no Cycles renders:
+        # resuming the same command on the same machine resolves the same way, so the configs match
+        config = dataclasses.replace(config, device=device.kind if device is not None else None)
     preset = load_preset(config.scene)
     crowd = int(config.crowd if config.crowd is not None else preset.get("crowd", {}).get("default", 200))
     resolved = config.to_dict()

@@ -344,8 +344,9 @@ class PersonGeometry:
 def person_geometry(person: Person, state: PersonState) -> PersonGeometry:
     """Posed world-space mesh of ``person`` in ``state`` (for a whole crowd prefer :func:`people_geometry`)."""
     if person.body:
-        scene = Scene({}, 0, None, 0.0, 0.0, 0.0, Site(), [person], [[state]])
-        return people_geometry(scene, 0)[0]
+        # anny bodies are posed per crowd, with per-scene variation and cached rest shapes
+        raise ValueError(f"person {person.id} has a {person.body.get('model')} body: pose it with "
+                         f"people_geometry(scene, frame)")
     local = humans.build_person(person.appearance, state.pose)
     world = humans.person_to_world(local, state.position, state.heading)
     materials: list[str] = []

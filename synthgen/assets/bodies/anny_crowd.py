@@ -147,8 +147,8 @@ class AnnyCrowd:
                 dz = -float(verts[k, :, 2].min())
                 c, s = math.cos(headings[i] + math.pi / 2), math.sin(headings[i] + math.pi / 2)
                 rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-                shift = np.array([positions[i][0], positions[i][1], dz]) @ np.eye(3)
-                world = lambda p: (p + [0.0, 0.0, dz]) @ rot.T + [shift[0], shift[1], 0.0]  # noqa: E731
+                x, y = float(positions[i][0]), float(positions[i][1])
+                world = lambda p: (p + [0.0, 0.0, dz]) @ rot.T + [x, y, 0.0]  # noqa: E731
                 joints = _joints(model.bone_index, heads[k], kp[k], verts[k, self.people[i].head_top])
                 out[i] = (world(verts[k]), {n: world(p) for n, p in joints.items()})
         return out

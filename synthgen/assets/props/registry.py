@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -234,11 +234,9 @@ def build_prop(spec: dict, rng: np.random.Generator, index: int | None = None, *
         builder, lights_local, fps_local = entry.build(spec, rng, ctx)
         m = placement_matrix(pos[0], pos[1], yaw)
         parts = builder.parts(m)
-        lights = []
-        for li in lights_local:
-            lights.append(LightSpec(li.kind, m[:3, :3] @ np.asarray(li.position, float) + m[:3, 3],
-                                    m[:3, :3] @ np.asarray(li.direction, float), np.asarray(li.color, float),
-                                    li.power_w, li.size_m, li.spot_angle_deg, li.night_only))
+        lights = [replace(li, position=m[:3, :3] @ np.asarray(li.position, float) + m[:3, 3],
+                          direction=m[:3, :3] @ np.asarray(li.direction, float), color=np.asarray(li.color, float))
+                  for li in lights_local]
         fps = [ccw(fp @ m[:2, :2].T + m[:2, 3]) for fp in fps_local]
     for p in parts:
         # builders only use the label classes and materials the renderers know
