@@ -13,9 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import trimesh
 
-#: Material names a backend must understand.  Colour always comes from the
-#: vertex colours; the name only chooses the shading model.
-MATERIALS = ("matte", "glossy", "metal", "fabric", "skin", "foliage", "emissive", "ground")
+from synthgen.core.materials import MATERIALS  # noqa: F401  (re-exported: the names a backend understands)
 
 
 @dataclass
@@ -30,7 +28,7 @@ class MeshPart:
     semantic : str
         A class name from :data:`synthgen.core.labels.CLASS_NAMES`.
     material : str
-        One of :data:`MATERIALS`.
+        One of :data:`synthgen.core.materials.MATERIALS`.
     """
 
     mesh: trimesh.Trimesh

@@ -35,6 +35,10 @@ GROUND_COLORS = {
     "wood": (0.52, 0.36, 0.22),
     "carpet": (0.46, 0.43, 0.39),
     "tiles": (0.78, 0.77, 0.74),
+    "grass_worn": (0.40, 0.44, 0.22),
+    "cobble": (0.47, 0.45, 0.42),
+    "gravel": (0.58, 0.55, 0.50),
+    "concrete": (0.62, 0.61, 0.58),
 }
 
 
@@ -245,7 +249,8 @@ def build_ground(ground: dict, rng: np.random.Generator, cells: int = 96) -> lis
     mesh = trimesh.Trimesh(vertices, faces, process=False)
     rgba = np.concatenate([np.clip(np.round(colors * 255), 0, 255), np.full((len(colors), 1), 255)], 1)
     mesh.visual = trimesh.visual.ColorVisuals(mesh, vertex_colors=rgba.astype(np.uint8))
-    parts = [MeshPart(mesh, "ground", "ground")]
+    # the part's material is the surface name, so the Cycles backend can texture it
+    parts = [MeshPart(mesh, "ground", base)]
     for patch in ground.get("paths", []):
         poly = np.asarray(patch["polygon"], dtype=float)
         patch_mesh = _polygon_mesh(poly, 0.01)
@@ -254,7 +259,7 @@ def build_ground(ground: dict, rng: np.random.Generator, cells: int = 96) -> lis
             color_mesh(patch_mesh, (0, 0, 0))
             patch_mesh.visual.vertex_colors = np.concatenate(
                 [np.clip(np.round(rgb * 255), 0, 255), np.full((len(rgb), 1), 255)], 1).astype(np.uint8)
-            parts.append(MeshPart(patch_mesh, "ground", "ground"))
+            parts.append(MeshPart(patch_mesh, "ground", patch.get("material", "dirt")))
     return parts
 
 
