@@ -23,6 +23,7 @@ from synthgen.core.camera import Camera
 from synthgen.core.geometry import LightSpec, MeshPart, color_mesh, concatenate, merge_parts
 from synthgen.core.polygons import points_in_polygon
 from synthgen.core.timeofday import Site, period
+from synthgen.scene.weather import Weather
 
 SCENE_VERSION = 1
 
@@ -127,6 +128,8 @@ class Scene:
         ``frames[f][i]`` is ``people[i]`` at frame ``f``.
     fps : float
         Frames per second.
+    weather : Weather
+        The sequence's weather (:mod:`synthgen.scene.weather`); changes only the image.
     """
 
     preset: dict
@@ -139,6 +142,7 @@ class Scene:
     people: list[Person]
     frames: list[list[PersonState]]
     fps: float = 10.0
+    weather: Weather = field(default_factory=Weather)
     #: Built geometry, cached by :func:`sample_scene` (not serialised; rebuilt from ``preset`` and ``seed``).
     environment: "Environment | None" = field(default=None, repr=False, compare=False)
     #: Rest shapes of ``--people anny`` bodies, built on first use by :func:`people_geometry`.
@@ -166,6 +170,8 @@ class Scene:
             "site": {"latitude": self.site.latitude, "longitude": self.site.longitude,
                      "date": self.site.date, "timezone": self.site.timezone},
             "fps": self.fps,
+            # clear scenes keep the scene.json they had before weather existed
+            **({"weather": self.weather.to_dict()} if self.weather != Weather() else {}),
             "people": [{"id": p.id, "group": p.group, "appearance": p.appearance.to_dict(),
                         **({"body": p.body} if p.body else {})} for p in self.people],
             "frames": [[s.to_dict() for s in states] for states in self.frames],
@@ -180,7 +186,7 @@ class Scene:
             people=[Person(int(p["id"]), humans.Appearance.from_dict(p["appearance"]), p.get("group", "sparse"),
                            p.get("body")) for p in d["people"]],
             frames=[[PersonState.from_dict(s) for s in states] for states in d["frames"]],
-            fps=float(d.get("fps", 10.0)),
+            fps=float(d.get("fps", 10.0)), weather=Weather.from_dict(d.get("weather")),
         )
 
     def to_json(self) -> str:
