@@ -22,17 +22,19 @@ from synthgen.errors import DataError, SynthgenError, UsageError
 
 # ----------------------------------------------------------------------------- train
 
-DATA_KINDS = ("auto", "synthgen", "nyu-mat", "pairs", "nyu-mini")
+DATA_KINDS = ("auto", "synthgen", "nyu-mat", "nyu-labeled", "lidar", "pairs", "nyu-mini")
 DEPTH_FORMATS = ("mm", "tum", "kitti", "float")
 
 
 def _add_data_args(parser: argparse.ArgumentParser, default_split: str) -> None:
     parser.add_argument("--data-kind", choices=DATA_KINDS, default="auto",
-                        help="synthgen folder, NYU labeled .mat, folder of RGB/depth pairs, or nyu2_mini "
-                             "(default: auto-detect)")
+                        help="synthgen folder, NYU labeled .mat, nyu_v2_labeled folder (nyu-labeled), "
+                             "outdoor_lidar folder (lidar), folder of RGB/depth pairs, or nyu2_mini "
+                             "(default: auto-detect by path)")
     parser.add_argument("--split", choices=("train", "test", "all"), default=None,
-                        help=f"nyu-mat: official splits.mat split; nyu-mini: ids 0-5 train / 6-9 test "
-                             f"(default: {default_split} for those, all otherwise)")
+                        help=f"nyu-mat / nyu-labeled: official 795/654 split; nyu-mini: ids 0-5 train / 6-9 test; "
+                             f"lidar: DDAD scene 01 train / scene 02 + KITTI test "
+                             f"(default: {default_split} for nyu-mat, nyu-labeled, nyu-mini; all otherwise)")
     parser.add_argument("--splits", default=None, metavar="SPLITS_MAT",
                         help="nyu-mat: splits.mat (default: next to the .mat)")
     parser.add_argument("--rgb-pattern", default=None,
@@ -49,7 +51,7 @@ def _data_kwargs(args: argparse.Namespace, default_split: str) -> dict[str, Any]
     from .realdata import detect_kind
 
     kind = args.data_kind if args.data_kind != "auto" else detect_kind(args.data)
-    split = args.split if args.split is not None else (default_split if kind in ("nyu-mat", "nyu-mini") else None)
+    split = args.split if args.split is not None else (default_split if kind in ("nyu-mat", "nyu-labeled", "nyu-mini") else None)
     options = {"rgb_pattern": args.rgb_pattern, "depth_pattern": args.depth_pattern,
                "depth_format": args.depth_format, "splits_path": args.splits}
     return {"data_kind": kind, "split": split, "data_options": options}
@@ -145,9 +147,17 @@ def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
     parser.add_argument("--mask", choices=("roi", "ones"), default="roi",
                         help="gate input: the ROI mask (default) or all ones (as for real photos)")
     parser.add_argument("--eigen-crop", action="store_true", help="evaluate inside the (scaled) NYU Eigen crop")
-    parser.add_argument("--median-scaling", action="store_true", help="scale predictions by median(gt)/median(pred)")
+    parser.add_argument("--median-scaling", action="store_true",
+                        help="scale predictions by median(gt)/median(pred) (= --align median)")
+    parser.add_argument("--align", choices=("none", "median", "lsq", "all"), default=None,
+                        help="per-image alignment before the metrics: none (metric), median scaling, lsq "
+                             "(scale and shift in disparity, MiDaS protocol), or all three (default none)")
+    parser.add_argument("--people", action="store_true",
+                        help="synthgen data: also per-person depth and ground-plane position errors "
+                             "(JSON 'people' section and a table)")
     parser.add_argument("--min-depth", type=float, default=1e-3, help="metres (default 1e-3)")
-    parser.add_argument("--max-depth", type=float, default=None, help="metres (default: the model's max_depth)")
+    parser.add_argument("--max-depth", type=float, default=None,
+                        help="metres (default: the model's max_depth; 80 for outdoor_lidar)")
     parser.add_argument("--limit", type=int, default=None, help="evaluate only the first N frames")
     parser.add_argument("--device", default=None, choices=("cpu", "cuda", "auto"), help="override the device")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -169,17 +179,41 @@ def run_evaluate(args: argparse.Namespace) -> int:
     from .metrics import format_table, json_safe
     from .realdata import open_source
 
+    if args.median_scaling and args.align not in (None, "median"):
+        raise UsageError(f"--median-scaling with --align {args.align}: give one of them")
+    align = "median" if args.median_scaling else (args.align or "none")
+    if args.people and data["data_kind"] != "synthgen":
+        raise UsageError(f"--people: needs a synthgen dataset (instance pass and people metadata); "
+                         f"{args.data} is {data['data_kind']}")
+    for flag, v in (("--min-depth", args.min_depth), ("--max-depth", args.max_depth)):
+        if v is not None and not v > 0:
+            raise UsageError(f"{flag} {v}: must be a positive number of metres")
+    if args.limit is not None and args.limit < 1:
+        raise UsageError(f"--limit {args.limit}: must be >= 1")
     source = open_source(args.data, data["data_kind"], data["split"], **data["data_options"])
+    max_depth = args.max_depth
+    if max_depth is None and data["data_kind"] == "lidar":
+        max_depth = float(source.default_max_depth)  # 80 m: the KITTI cap, not the model's range
     predictor = Predictor(args.checkpoint, device=args.device)
-    result = evaluate(predictor, source, args.mask, eigen_crop=args.eigen_crop, median_scaling=args.median_scaling,
-                      min_depth=args.min_depth, max_depth=args.max_depth, limit=args.limit,
-                      progress=not args.no_progress)
+    result = evaluate(predictor, source, args.mask, eigen_crop=args.eigen_crop, min_depth=args.min_depth,
+                      max_depth=max_depth, limit=args.limit, progress=not args.no_progress,
+                      align="all" if align == "all" else align, people=args.people,
+                      people_align=None)
     result["checkpoint"], result["data"] = str(args.checkpoint), str(args.data)
     result["data_kind"], result["split"] = data["data_kind"], data["split"]
     m = result["metrics"]
     print(f"{m['n_images']} images ({m['n_skipped']} without valid pixels), mask={args.mask}, "
           f"depth cap {result['settings']['max_depth']:g} m")
-    print(format_table(m))
+    for a, r in result["by_align"].items():
+        if len(result["by_align"]) > 1 or a != "none":
+            print(f"align {a}:")
+        print(format_table(r["metrics"]))
+    if args.people:
+        from .people import people_table
+
+        p = result["people"]
+        print(f"people ({p['count']} visible, align {p['align']}; errors in metres, depth rel unitless):")
+        print(people_table(p))
     if args.out is not None:
         write_json(args.out, json_safe(result))
         print(f"saved {args.out}")
@@ -234,28 +268,51 @@ def run_predict(args: argparse.Namespace) -> int:
 def add_experiment_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Arguments of ``experiment`` (sub-commands: ``transfer``)."""
     sub = parser.add_subparsers(dest="experiment", required=True)
-    p = sub.add_parser("transfer", help="synthetic pre-training -> real fine-tuning, 5 arms x seeds",
+    p = sub.add_parser("transfer", help="synthetic pre-training -> real fine-tuning, arms x seeds",
                        description="Train the transfer-learning arms with equal fine-tuning budgets and "
-                                   "identical seeds, evaluate them on the same held-out real images, write "
-                                   "RUN/results.md, results.json, curves.png, samples.png.")
-    p.add_argument("--synthetic", required=True, help="synthgen dataset for pre-training (outdoor)")
+                                   "identical seeds, evaluate them on the same held-out real images (and zero-shot "
+                                   "sets, and a held-out synthgen crowd set at the people level), write "
+                                   "RUN/results.md, results.json, curves.png, samples.png. Resumable.")
+    p.add_argument("--synthetic", action="append", default=[],
+                   help="synthgen dataset for pre-training (arms b, c, d); repeat for a mix; without it those "
+                        "arms are skipped with a note (arm a alone needs none)")
     p.add_argument("--synthetic-indoor", default=None, help="synthgen dataset of the indoor preset (arm e)")
+    p.add_argument("--synthetic-ablation", action="append", default=[], metavar="NAME=PATH",
+                   help="data-ablation dataset, NAME one of primitive (arm f), anny (g), clean (h), cctv (i); "
+                        "repeatable; an arm without its dataset is skipped with a note")
     p.add_argument("--real", required=True,
-                   help="real RGB-D data: nyu2_mini folder (6 train / 4 test), NYU labeled .mat "
-                        "(official split; splits.mat beside it) or a pairs folder (--real-test needed)")
+                   help="real RGB-D training data: nyu_v2_labeled folder (official 795/654 split), NYU .mat, "
+                        "outdoor_lidar, nyu2_mini (6 train / 4 test) or a pairs folder (--real-test needed)")
     p.add_argument("--real-kind", choices=DATA_KINDS, default="auto", help="kind of --real (default auto)")
     p.add_argument("--real-test", default=None,
-                   help="held-out real data for a pairs --real (same kind); nyu-mini/nyu-mat use their split")
+                   help="held-out real data (default: the test split of --real; its 'test' split if it has one). "
+                        "Frames shared with the training data (nyu2_mini vs NYU test) are refused")
     p.add_argument("--depth-format", choices=DEPTH_FORMATS, default="mm", help="pairs: depth encoding")
-    p.add_argument("--out", required=True, help="experiment folder (must not hold results yet)")
-    p.add_argument("--budget", choices=("tiny", "small", "full"), default="small",
-                   help="tiny: seconds (tests); small: < 90 min on a 2-core CPU at 128 px; full: GPU")
-    p.add_argument("--seeds", type=int, default=2, help="number of seeds (0, 1, ...; default 2)")
-    p.add_argument("--arms", default="abcde", help="subset of arms to run, e.g. 'ab' (default abcde)")
+    p.add_argument("--zero-shot", action="append", default=[], metavar="PATH",
+                   help="real data evaluated zero-shot by every model (all its frames), e.g. outdoor_lidar; "
+                        "repeatable")
+    p.add_argument("--people-test", default=None, metavar="SYNTH_TEST",
+                   help="held-out synthgen crowd dataset (other seed, a preset not in pre-training): "
+                        "people-level table")
+    p.add_argument("--people-limit", type=int, default=None, metavar="N",
+                   help="people test: only the first N frames (default: all)")
+    p.add_argument("--out", required=True, help="experiment folder (must be new or empty, unless --resume)")
+    p.add_argument("--resume", action="store_true",
+                   help="reuse --out: skip finished arm/seed runs, redo interrupted ones, recompute missing or "
+                        "outdated evaluations from the saved checkpoints, aggregate what is finished")
+    p.add_argument("--reevaluate", action="store_true",
+                   help="with --resume: recompute every evaluation from the saved checkpoints")
+    p.add_argument("--budget", choices=("tiny", "small", "medium", "full"), default="small",
+                   help="tiny: seconds (tests); small: nyu2_mini-sized, < 90 min for 5 arms x 2 seeds on a 2-core "
+                        "CPU; medium: <= 15 min per arm and seed at 128 px on the 2-core CPU (NYU 795/654); "
+                        "full: GPU, 256 px")
+    p.add_argument("--seeds", type=int, default=3, help="number of seeds (0, 1, ...; default 3)")
+    p.add_argument("--arms", default="abcde", help="subset of arms to run, e.g. 'ab' (default abcde; all: abcdefghi)")
+    p.add_argument("--bootstrap", type=int, default=2000, help="bootstrap resamples for the 95%% CIs (default 2000)")
     p.add_argument("--eigen-crop", action="store_true", help="evaluate inside the scaled NYU Eigen crop")
     p.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")
     p.add_argument("--device", choices=("cpu", "cuda", "auto"), default=None,
-                   help="override the budget's device (small/tiny: cpu, full: auto)")
+                   help="override the budget's device (tiny/small/medium: cpu, full: auto)")
     return parser
 
 

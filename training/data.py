@@ -165,6 +165,55 @@ class SynthgenSource:
         return DepthSample(rgb=rgb, depth=depth, valid=valid, key=frame.key)
 
 
+class MixSource:
+    """Several synthgen datasets as one :class:`SampleSource` (a pre-training mix), in the given order.
+
+    Frame ``i`` is frame ``i - offset`` of the dataset it falls into; ``previous_rgb``
+    stays within that dataset's sequences.  ``default_max_depth`` is the largest
+    ``roi_max_depth``; ``root`` the first dataset's folder; keys are prefixed
+    ``"m<k>/"`` with the dataset's position.
+    """
+
+    kind = "synthgen"
+
+    def __init__(self, sources: Sequence[SynthgenSource]) -> None:
+        if not sources:
+            raise UsageError("a mix needs at least one synthgen dataset")
+        self.sources = list(sources)
+        self.root = self.sources[0].root
+        self.roots = [s.root for s in self.sources]
+        self._starts = np.cumsum([0] + [len(s) for s in self.sources])
+
+    def __len__(self) -> int:
+        return int(self._starts[-1])
+
+    @property
+    def default_max_depth(self) -> float:
+        return max(s.default_max_depth for s in self.sources)
+
+    def _locate(self, index: int) -> tuple[int, int]:
+        if not 0 <= index < len(self):
+            raise IndexError(index)
+        k = int(np.searchsorted(self._starts, index, side="right") - 1)
+        return k, index - int(self._starts[k])
+
+    def load(self, index: int) -> DepthSample:
+        k, i = self._locate(index)
+        s = self.sources[k].load(i)
+        s.key = f"m{k}/{s.key}"
+        return s
+
+    def previous_rgb(self, index: int, k: int) -> list[np.ndarray]:
+        j, i = self._locate(index)
+        return self.sources[j].previous_rgb(i, k)
+
+    def frame_labels(self, index: int) -> tuple[np.ndarray, dict[str, Any]]:
+        from .people import synthgen_frame_labels
+
+        j, i = self._locate(index)
+        return synthgen_frame_labels(self.sources[j], i)
+
+
 # ---------------------------------------------------------------------------- resizing
 
 def _resize_rgb(rgb: np.ndarray, w: int, h: int) -> np.ndarray:

@@ -80,7 +80,8 @@ class Predictor:
 
 def evaluate(predictor: Predictor, source: SampleSource, mask_mode: str = "roi", *, eigen_crop: bool = False,
              median_scaling: bool = False, min_depth: float = 1e-3, max_depth: float | None = None,
-             limit: int | None = None, progress: bool = True) -> dict[str, Any]:
+             limit: int | None = None, progress: bool = True, align: str | Sequence[str] = "none",
+             people: bool = False, people_align: str | None = None) -> dict[str, Any]:
     """Metrics of ``predictor`` on ``source`` at native resolution, valid (ROI) pixels only.
 
     Parameters
@@ -93,29 +94,70 @@ def evaluate(predictor: Predictor, source: SampleSource, mask_mode: str = "roi",
         Metric caps; ``max_depth`` None -> the model's encoding max_depth.
     limit : int, optional
         Evaluate only the first ``limit`` samples.
+    align : str or sequence of str
+        Per-image alignment(s) of the prediction before the metrics
+        (:func:`training.metrics.align_prediction`): ``none`` (metric), ``median``,
+        ``lsq`` (MiDaS scale and shift in disparity); ``"all"`` = all three.  The
+        first one fills ``metrics`` / ``per_image``; every one is in ``by_align``.
+        ``median_scaling`` = True is the same as ``align="median"``.
+    people : bool
+        Also the people-level evaluation (:func:`training.people.person_errors`):
+        synthgen data only (needs the instance pass and the frame metadata).
+    people_align : str or sequence of str, optional
+        Alignment(s) applied to the depth map before the people-level errors
+        (default: the first of ``align``); the first fills ``people`` / ``persons``,
+        every one is in ``people_by_align``.
 
     Returns
     -------
     dict with ``metrics`` (means, ``n_images``, ``n_skipped``), ``per_image``
-    (``{key: metrics}``) and ``settings``.
+    (``{key: metrics}``), ``by_align`` (``{align: {metrics, per_image}}``), ``settings``
+    and, with ``people``, ``people`` (:func:`training.people.summarize_people`).
     """
     from tqdm import tqdm
 
+    from .metrics import ALIGNMENTS
+
+    aligns = list(ALIGNMENTS) if align == "all" else [align] if isinstance(align, str) else list(align)
+    if median_scaling and aligns == ["none"]:
+        aligns = ["median"]
+    for a in aligns:
+        if a not in ALIGNMENTS:
+            raise ValueError(f"alignment {a!r}: must be one of {', '.join(ALIGNMENTS)}")
     max_depth = predictor.encoding.max_depth if max_depth is None else max_depth
-    acc = MetricAccumulator(min_depth=min_depth, max_depth=max_depth, eigen_crop=eigen_crop,
-                            median_scaling=median_scaling)
+    accs = {a: MetricAccumulator(min_depth=min_depth, max_depth=max_depth, eigen_crop=eigen_crop, align=a)
+            for a in aligns}
     n = len(source) if limit is None else min(limit, len(source))
-    per_image: dict[str, Any] = {}
+    per_image: dict[str, dict[str, Any]] = {a: {} for a in aligns}
+    p_aligns = ([aligns[0]] if people_align is None else [people_align] if isinstance(people_align, str)
+                else list(people_align))
+    persons: dict[str, list[dict[str, Any]]] = {a: [] for a in p_aligns}
+    if people:
+        from .people import person_errors, synthgen_frame_labels
     for i in tqdm(range(n), desc="evaluate", disable=not progress, leave=False):
         s = source.load(i)
         # the gate gets what it got in training: valid AND representable by the encoding
         gate = (s.valid & predictor.encoding.valid(s.depth)) if mask_mode == "roi" else None
         pred = predictor.predict(s.rgb, gate)
-        per_image[s.key or str(i)] = acc.add(pred, s.depth, s.valid)
-    return {"metrics": acc.summary(), "per_image": per_image,
-            "settings": {"mask": mask_mode, "eigen_crop": eigen_crop, "median_scaling": median_scaling,
-                         "min_depth": min_depth, "max_depth": max_depth, "size": predictor.size,
-                         "encoding": predictor.encoding.to_dict(), "epoch": predictor.epoch}}
+        key = s.key or str(i)
+        for a in aligns:
+            per_image[a][key] = accs[a].add(pred, s.depth, s.valid)
+        if people:
+            instance, meta = synthgen_frame_labels(source, i)
+            for a in p_aligns:
+                persons[a] += person_errors(pred, s.depth, instance, meta, valid=s.valid, align=a,
+                                            min_depth=min_depth, max_depth=max_depth, key=key)
+    by_align = {a: {"metrics": accs[a].summary(), "per_image": per_image[a]} for a in aligns}
+    out = {"metrics": by_align[aligns[0]]["metrics"], "per_image": per_image[aligns[0]], "by_align": by_align,
+           "settings": {"mask": mask_mode, "eigen_crop": eigen_crop, "median_scaling": aligns[0] == "median",
+                        "align": aligns, "min_depth": min_depth, "max_depth": max_depth, "size": predictor.size,
+                        "encoding": predictor.encoding.to_dict(), "epoch": predictor.epoch}}
+    if people:
+        from .people import summarize_people
+
+        by = {a: summarize_people(persons[a]) | {"align": a} for a in p_aligns}
+        out["people"], out["people_by_align"], out["persons"] = by[p_aligns[0]], by, persons[p_aligns[0]]
+    return out
 
 
 def read_image(path: str | os.PathLike) -> np.ndarray | None:

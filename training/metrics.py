@@ -15,7 +15,8 @@ metres:
 Valid pixels: the given mask AND finite ``g`` with ``min_depth < g <= max_depth``
 (inclusive at the top so pixels exactly at the ROI limit count) AND inside the
 optional Eigen crop.  Predictions are clipped to ``[min_depth, max_depth]`` (after
-the optional median scaling), as in the usual evaluation code.  Metrics are
+the optional alignment: ``none``, per-image ``median`` scaling or ``lsq`` scale and
+shift in disparity, see :func:`align_prediction`), as in the usual evaluation code.  Metrics are
 computed per image and then averaged over images (images with no valid pixel
 are skipped and counted).
 """
@@ -72,9 +73,44 @@ def valid_mask(gt: np.ndarray, valid: np.ndarray | None = None, min_depth: float
     return m
 
 
+ALIGNMENTS: tuple[str, ...] = ("none", "median", "lsq")
+
+
+def align_prediction(p: np.ndarray, g: np.ndarray, mode: str, min_depth: float = 1e-3,
+                     max_depth: float | None = None) -> tuple[np.ndarray, dict[str, float]]:
+    """Align predicted depths ``p`` to ground truth ``g`` (both 1-D, the valid pixels of one image).
+
+    ``none``: unchanged (metric depth).  ``median``: ``p * median(g) / median(p)``.
+    ``lsq`` (MiDaS protocol, Ranftl et al. 2020): in inverse depth (disparity),
+    ``s, t = argmin sum((s / p + t - 1 / g)^2)`` over the valid pixels (closed-form
+    least squares), then depth = ``1 / (s / p + t)`` with the aligned disparity
+    clamped to ``>= 1 / max_depth`` (so a negative or tiny disparity becomes the cap);
+    metrics are then computed in depth as usual.  ``p`` is clipped to
+    ``min_depth`` before inverting.  Returns ``(aligned, {"scale", "shift"})``.
+    """
+    if mode == "none":
+        return p, {"scale": 1.0, "shift": 0.0}
+    if mode == "median":
+        s = float(np.median(g) / max(np.median(p), 1e-12))
+        return p * s, {"scale": s, "shift": 0.0}
+    if mode != "lsq":
+        raise ValueError(f"alignment {mode!r}: must be one of {', '.join(ALIGNMENTS)}")
+    x = 1.0 / np.maximum(np.nan_to_num(p, nan=min_depth), min_depth)
+    y = 1.0 / g
+    a = np.array([[np.dot(x, x), x.sum()], [x.sum(), float(x.size)]])
+    b = np.array([np.dot(x, y), y.sum()])
+    try:
+        s, t = np.linalg.solve(a, b)
+    except np.linalg.LinAlgError:  # constant prediction: shift only
+        s, t = 0.0, float(y.mean())
+    disp = s * x + t
+    lo = 1.0 / max_depth if max_depth is not None else 1e-6
+    return 1.0 / np.maximum(disp, lo), {"scale": float(s), "shift": float(t)}
+
+
 def compute_metrics(pred: np.ndarray, gt: np.ndarray, valid: np.ndarray | None = None, *,
                     min_depth: float = 1e-3, max_depth: float | None = None, eigen_crop: bool = False,
-                    median_scaling: bool = False) -> dict[str, float] | None:
+                    median_scaling: bool = False, align: str = "none") -> dict[str, float] | None:
     """Metrics of one image.
 
     Parameters
@@ -91,7 +127,9 @@ def compute_metrics(pred: np.ndarray, gt: np.ndarray, valid: np.ndarray | None =
         Restrict to the (proportionally scaled) NYU Eigen crop.
     median_scaling : bool
         Multiply ``pred`` by median(gt) / median(pred) over the valid pixels first
-        (for scale-ambiguous models).
+        (for scale-ambiguous models); the same as ``align="median"``.
+    align : {"none", "median", "lsq"}
+        Per-image alignment before the metrics (:func:`align_prediction`).
 
     Returns
     -------
@@ -107,8 +145,9 @@ def compute_metrics(pred: np.ndarray, gt: np.ndarray, valid: np.ndarray | None =
     if not m.any():
         return None
     p, g = pred[m], gt[m]
-    if median_scaling:
-        p = p * (np.median(g) / max(np.median(p), 1e-12))
+    if median_scaling and align == "none":
+        align = "median"
+    p, _ = align_prediction(p, g, align, min_depth, max_depth)
     p = np.clip(np.nan_to_num(p, nan=min_depth), min_depth, np.inf if max_depth is None else max_depth)
     ratio = np.maximum(p / g, g / p)
     d = np.log(p) - np.log(g)
@@ -184,3 +223,34 @@ def json_safe(value: Any) -> Any:
     if isinstance(value, (float, np.floating)) and not math.isfinite(value):
         return None
     return value
+
+
+_RESAMPLES: dict[tuple[int, int, int], np.ndarray] = {}
+
+
+def _resample_indices(n: int, n_resamples: int, seed: int) -> np.ndarray:
+    """(n_resamples, n) indices drawn with ``default_rng(seed)`` (cached: identical for every call anyway)."""
+    key = (n, n_resamples, seed)
+    if key not in _RESAMPLES:
+        if len(_RESAMPLES) > 16:
+            _RESAMPLES.clear()
+        _RESAMPLES[key] = np.random.default_rng(seed).integers(0, n, size=(n_resamples, n))
+    return _RESAMPLES[key]
+
+
+def bootstrap_ci(values: np.ndarray, n_resamples: int = 2000, level: float = 0.95,
+                 seed: int = 0) -> tuple[float, float, float]:
+    """``(mean, lo, hi)``: the mean of ``values`` (one per test image) and its percentile bootstrap CI.
+
+    Images are resampled with replacement ``n_resamples`` times with a fixed
+    ``numpy.random.default_rng(seed)``, so the interval is reproducible.  For a
+    paired comparison pass the per-image differences of two models on the same
+    images.  NaN entries are dropped; (nan, nan, nan) when nothing is left.
+    """
+    v = np.asarray(values, dtype=np.float64)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return float("nan"), float("nan"), float("nan")
+    means = v[_resample_indices(v.size, n_resamples, seed)].mean(axis=1)
+    a = (1.0 - level) / 2.0
+    return float(v.mean()), float(np.quantile(means, a)), float(np.quantile(means, 1.0 - a))

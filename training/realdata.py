@@ -1,4 +1,5 @@
-"""Real RGB-D data as :class:`training.data.SampleSource`: NYU Depth v2 ``.mat``, image-pair folders.
+"""Real RGB-D data as :class:`training.data.SampleSource`: NYU Depth v2 (``.mat`` or the labeled folder),
+outdoor LiDAR frames, image-pair folders.
 
 Every source returns the synthetic loader's sample structure,
 :class:`training.data.DepthSample` ``(rgb (H, W, 3) uint8, depth (H, W) float32
@@ -22,6 +23,13 @@ Sources
     ``{id}`` placeholder (``image_{id}.png`` + ``depth_{id}.png``, or
     ``rgb/{id}.png`` + ``depth/{id}.png``, ...) and a depth encoding
     (:data:`DEPTH_FORMATS`).
+:class:`NyuLabeledSource`
+    ``../shared/real-samples/nyu_v2_labeled`` (1449 JPEG / uint16 mm pairs, official
+    795 / 654 split in ``train.txt`` / ``test.txt``; frames flipped back to the official
+    orientation, +19.6 mm truncation bias correction).
+:class:`LidarSource`
+    ``../shared/real-samples/outdoor_lidar`` (30 outdoor frames, sparse LiDAR depth in
+    1/256 m, 0 = invalid, ``intrinsics.json``).
 :func:`nyu_mini`
     ``../shared/real-samples/nyu2_mini`` (10 NYU pairs, uint16 mm) with the
     fixed split used by the experiment: ids 0-5 train, 6-9 test.
@@ -64,7 +72,7 @@ PAIR_PATTERNS: tuple[tuple[str, str], ...] = (
 NYU_MINI_SPLIT = {"train": ("0", "1", "2", "3", "4", "5"), "test": ("6", "7", "8", "9")}
 
 NYU_MAX_DEPTH = 10.0
-DATA_KINDS = ("auto", "synthgen", "nyu-mat", "pairs", "nyu-mini")
+DATA_KINDS = ("auto", "synthgen", "nyu-mat", "nyu-labeled", "lidar", "pairs", "nyu-mini")
 SPLITS = ("train", "test", "all")
 
 
@@ -381,10 +389,207 @@ def nyu_mini(root: str | os.PathLike, split: str = "all") -> PairSource:
     return PairSource(root, "image_{id}.png", "depth_{id}.png", "mm", ids=ids, name="nyu-mini")
 
 
+# ----------------------------------------------------------------------------- NYU labeled folder, outdoor LiDAR
+
+#: NYU colour-camera intrinsics [fx, fy, cx, cy] at 640 x 480 in the *official* orientation.
+NYU_INTRINSICS = (518.86, 519.47, 325.58, 253.74)
+#: 8-bit source step of ``nyu_v2_labeled`` (10 m / 255) and the truncation half-step bias correction.
+NYU_LABELED_STEP_M = 10.0 / 255.0
+NYU_LABELED_BIAS_M = 0.0196
+#: ``nyu2_mini`` image_k is NYU labeled frame NYU_MINI_INDICES[k] (0-based; the first 10 official test frames).
+NYU_MINI_INDICES = (0, 1, 8, 13, 14, 15, 16, 17, 20, 27)
+
+
+def _read_index_file(path: Path) -> np.ndarray:
+    try:
+        vals = [int(line) for line in path.read_text().split()]
+    except ValueError:
+        raise DataError(f"split {path}: not one integer index per line") from None
+    return np.asarray(vals, dtype=np.int64)
+
+
+def is_nyu_labeled(root: Path) -> bool:
+    """A folder laid out like ``nyu_v2_labeled`` (``image_0.jpg``, ``depth_0.png``, ``train.txt``, ``test.txt``)."""
+    return (root.is_dir() and (root / "train.txt").is_file() and (root / "test.txt").is_file()
+            and (root / "image_0.jpg").is_file() and (root / "depth_0.png").is_file())
+
+
+class NyuLabeledSource:
+    """``../shared/real-samples/nyu_v2_labeled``: the 1449 NYU Depth v2 labeled pairs as files.
+
+    Parameters
+    ----------
+    root : path-like
+        Folder with ``image_{i}.jpg`` (640 x 480 RGB), ``depth_{i}.png`` (uint16 mm)
+        and ``train.txt`` / ``test.txt`` (0-based indices, official 795 / 654 split).
+    split : {"train", "test", "all"}
+    bias_correction : bool
+        Add :data:`NYU_LABELED_BIAS_M` (+19.6 mm, half an 8-bit step) to every
+        measured depth (see below); default True.
+
+    Conventions
+    -----------
+    * The stored frames are **mirrored left-right**; they are flipped back
+      (``[:, ::-1]``) so that samples are in the official NYU orientation.
+    * The depth came from 8-bit values ``v = floor(d * 25.5)`` (39.2 mm steps,
+      truncation), so the stored ``round(v * 10000 / 255)`` mm is on average half
+      a step *below* the true depth.  ``bias_correction`` adds 19.6 mm (the
+      midpoint of the step), then clips to 10 m (the saturated 255 = 10 m pixels
+      stay at 10 m, inside the usual 10 m evaluation cap).  Precision stays ~±20 mm.
+    * Keys are ``nyu/NNNN`` with the 1-based MATLAB index (``i + 1``), the same as
+      :class:`NyuMatSource`'s, so both loaders name a frame alike.
+    * ``nyu_indices``: the 0-based labeled indices (for train/test leak checks).
+    """
+
+    kind = "nyu-labeled"
+    default_max_depth = NYU_MAX_DEPTH
+
+    def __init__(self, root: str | os.PathLike, split: str = "all", bias_correction: bool = True) -> None:
+        root = Path(root)
+        if not root.is_dir():
+            raise UsageError(f"data {root}: no such directory")
+        if split not in SPLITS:
+            raise UsageError(f"split {split!r}: must be one of {', '.join(SPLITS)}")
+        if not is_nyu_labeled(root):
+            raise UsageError(f"data {root}: not an nyu_v2_labeled folder (image_0.jpg, depth_0.png, train.txt, "
+                             f"test.txt)")
+        train, test = _read_index_file(root / "train.txt"), _read_index_file(root / "test.txt")
+        self.indices = {"train": train, "test": test, "all": np.sort(np.concatenate([train, test]))}[split]
+        if self.indices.size == 0:
+            raise DataError(f"data {root}: split {split!r} is empty")
+        self.root, self.split, self.bias_correction = root, split, bool(bias_correction)
+
+    @property
+    def nyu_indices(self) -> frozenset[int]:
+        return frozenset(int(i) for i in self.indices)
+
+    def __len__(self) -> int:
+        return int(len(self.indices))
+
+    def intrinsics(self, index: int) -> tuple[float, float, float, float]:
+        """[fx, fy, cx, cy] at 640 x 480, official orientation (standard NYU colour camera)."""
+        return NYU_INTRINSICS
+
+    def load(self, index: int) -> DepthSample:
+        i = int(self.indices[index])
+        rgb_path, depth_path = self.root / f"image_{i}.jpg", self.root / f"depth_{i}.png"
+        if not rgb_path.is_file() or not depth_path.is_file():
+            raise DataError(f"data {self.root}: frame {i}: image_{i}.jpg or depth_{i}.png is missing")
+        rgb = read_rgb(rgb_path)[:, ::-1]
+        depth = read_depth_file(depth_path, "mm")[:, ::-1]
+        if depth.shape != rgb.shape[:2]:
+            raise DataError(f"data {self.root}: frame {i}: image and depth differ in size")
+        if self.bias_correction:
+            depth = np.where(depth > 0, np.minimum(depth + np.float32(NYU_LABELED_BIAS_M), NYU_MAX_DEPTH),
+                             0.0).astype(np.float32)
+        depth = np.ascontiguousarray(depth, dtype=np.float32)
+        return DepthSample(rgb=np.ascontiguousarray(rgb), depth=depth, valid=valid_depth(depth),
+                           key=f"nyu/{i + 1:04d}")
+
+
+#: outdoor_lidar fixed split: DDAD scene 01 (9 frames) train; DDAD scene 02 and KITTI (21 frames) test.
+LIDAR_TRAIN_PREFIX = "ddad_s01_"
+LIDAR_MAX_DEPTH = 80.0
+
+
+def is_lidar(root: Path) -> bool:
+    """A folder laid out like ``outdoor_lidar`` (``intrinsics.json`` + ``{name}_rgb.*`` / ``{name}_depth.png``)."""
+    return root.is_dir() and (root / "intrinsics.json").is_file() and any(root.glob("*_depth.png"))
+
+
+class LidarSource:
+    """``../shared/real-samples/outdoor_lidar``: outdoor frames with sparse LiDAR depth (KITTI convention).
+
+    ``{name}_rgb.jpg`` or ``.png`` + ``{name}_depth.png`` (uint16, 1/256 m, 0 = no
+    measurement -> invalid) + ``intrinsics.json`` (``{name: [fx, fy, cx, cy]}`` at the
+    stored size).  Keys are the names.  Split (fixed, by scene): ``train`` = the 9
+    DDAD scene-01 frames, ``test`` = the 18 DDAD scene-02 and 3 KITTI frames,
+    ``all`` = all 30 (what the zero-shot evaluation uses).  The depth is camera z
+    (planar), 3-230 m; :data:`LIDAR_MAX_DEPTH` (80 m, the KITTI cap) is the
+    default evaluation cap.
+    """
+
+    kind = "lidar"
+    default_max_depth = LIDAR_MAX_DEPTH
+
+    def __init__(self, root: str | os.PathLike, split: str = "all") -> None:
+        import json
+
+        root = Path(root)
+        if not root.is_dir():
+            raise UsageError(f"data {root}: no such directory")
+        if split not in SPLITS:
+            raise UsageError(f"split {split!r}: must be one of {', '.join(SPLITS)}")
+        if not is_lidar(root):
+            raise UsageError(f"data {root}: not an outdoor_lidar folder (intrinsics.json + NAME_depth.png)")
+        try:
+            intr = json.loads((root / "intrinsics.json").read_text())
+        except (OSError, ValueError) as exc:
+            raise DataError(f"data {root}: intrinsics.json is not readable JSON ({exc})") from None
+        pairs = []
+        for d in sorted(root.glob("*_depth.png"), key=lambda p: _natural_key(p.name)):
+            name = d.name[: -len("_depth.png")]
+            rgb = next((root / f"{name}_rgb{ext}" for ext in (".jpg", ".png") if (root / f"{name}_rgb{ext}").is_file()),
+                       None)
+            if rgb is None:
+                continue
+            if name not in intr:
+                raise DataError(f"data {root}: {name} has no entry in intrinsics.json")
+            if split == "all" or (name.startswith(LIDAR_TRAIN_PREFIX)) == (split == "train"):
+                pairs.append((name, rgb, d))
+        if not pairs:
+            raise UsageError(f"data {root}: no {split} pairs NAME_rgb.jpg|png + NAME_depth.png")
+        self.root, self.split, self.pairs = root, split, pairs
+        self._intrinsics = {k: tuple(float(x) for x in v) for k, v in intr.items()}
+
+    def __len__(self) -> int:
+        return len(self.pairs)
+
+    def intrinsics(self, index: int) -> tuple[float, float, float, float]:
+        """[fx, fy, cx, cy] at the stored image size."""
+        return self._intrinsics[self.pairs[index][0]]  # type: ignore[return-value]
+
+    def load(self, index: int) -> DepthSample:
+        key, rgb_path, depth_path = self.pairs[index]
+        rgb = read_rgb(rgb_path)
+        depth = read_depth_file(depth_path, "kitti")
+        if depth.shape != rgb.shape[:2]:
+            raise DataError(f"pair {key}: image {rgb.shape[1]}x{rgb.shape[0]} and depth "
+                            f"{depth.shape[1]}x{depth.shape[0]} differ in size")
+        return DepthSample(rgb=rgb, depth=depth, valid=valid_depth(depth), key=key)
+
+
+def nyu_labeled_indices(source: Any) -> frozenset[int]:
+    """0-based NYU labeled indices a source holds (empty for non-NYU data)."""
+    if isinstance(source, NyuLabeledSource):
+        return source.nyu_indices
+    if isinstance(source, NyuMatSource):
+        return frozenset(int(i) - 1 for i in source.indices)
+    if getattr(source, "kind", None) == "nyu-mini":
+        return frozenset(NYU_MINI_INDICES[int(p[0])] for p in source.pairs if str(p[0]).isdigit()
+                         and int(p[0]) < len(NYU_MINI_INDICES))
+    return frozenset()
+
+
+def check_no_overlap(train: Any, test: Any, what: str = "training") -> None:
+    """:class:`UsageError` when ``train`` and ``test`` share NYU labeled frames.
+
+    nyu2_mini holds the first 10 official NYU *test* frames (indices 0, 1, 8, ...),
+    so training on it and testing on the NYU test split (labeled folder or .mat) is refused.
+    """
+    common = nyu_labeled_indices(train) & nyu_labeled_indices(test)
+    if common:
+        kinds = f"{getattr(train, 'kind', '?')} {what} data and {getattr(test, 'kind', '?')} test data"
+        raise UsageError(f"{kinds} share {len(common)} NYU frame(s) (0-based {', '.join(map(str, sorted(common)[:10]))}"
+                         f"{', ...' if len(common) > 10 else ''}): nyu2_mini is the first 10 NYU test frames; "
+                         f"never train on it when testing on the NYU test split")
+
+
 # ----------------------------------------------------------------------------- dispatch
 
 def detect_kind(path: str | os.PathLike) -> str:
-    """``synthgen`` (``dataset.json``), ``nyu-mat`` (an HDF5 ``.mat`` file), ``nyu-mini`` or ``pairs``."""
+    """``synthgen`` (``dataset.json``), ``nyu-mat`` (a ``.mat`` file), ``nyu-labeled`` (``train.txt`` +
+    ``test.txt`` + ``image_0.jpg``), ``lidar`` (``intrinsics.json`` + ``*_depth.png``), ``nyu-mini`` or ``pairs``."""
     p = Path(path)
     if p.is_file():
         if p.suffix.lower() == ".mat":
@@ -394,6 +599,10 @@ def detect_kind(path: str | os.PathLike) -> str:
         raise UsageError(f"data {p}: no such file or directory")
     if (p / "dataset.json").is_file():
         return "synthgen"
+    if is_nyu_labeled(p):
+        return "nyu-labeled"
+    if is_lidar(p):
+        return "lidar"
     if is_nyu_mini(p):
         return "nyu-mini"
     if detect_pair_pattern(p) is not None:
@@ -409,9 +618,10 @@ def open_source(path: str | os.PathLike, kind: str = "auto", split: str | None =
     Parameters
     ----------
     path : path-like
-    kind : {"auto", "synthgen", "nyu-mat", "pairs", "nyu-mini"}
+    kind : {"auto", "synthgen", "nyu-mat", "nyu-labeled", "lidar", "pairs", "nyu-mini"}
     split : {"train", "test", "all"} or None
-        For ``nyu-mat`` (official split) and ``nyu-mini`` (ids 0-5 / 6-9).  None:
+        For ``nyu-mat`` / ``nyu-labeled`` (official split), ``lidar`` (by scene, see
+        :class:`LidarSource`) and ``nyu-mini`` (ids 0-5 / 6-9).  None:
         ``all``.  Synthgen data and plain pair folders only have ``all``.
     rgb_pattern, depth_pattern, depth_format
         For ``pairs`` (see :class:`PairSource`).
@@ -433,6 +643,10 @@ def open_source(path: str | os.PathLike, kind: str = "auto", split: str | None =
         return NyuMatSource(path, split or "all", splits_path)
     if kind == "nyu-mini":
         return nyu_mini(path, split or "all")
+    if kind == "nyu-labeled":
+        return NyuLabeledSource(path, split or "all")
+    if kind == "lidar":
+        return LidarSource(path, split or "all")
     if split not in (None, "all"):
         raise UsageError(f"split {split!r}: a pairs folder has no split (use separate folders)")
     return PairSource(path, rgb_pattern, depth_pattern, depth_format)

@@ -165,9 +165,9 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
     data : path-like
         Dataset: a synthgen folder, an NYU ``.mat``, a folder of RGB/depth pairs
         or nyu2_mini (see ``data_kind``).
-    data_kind : {"auto", "synthgen", "nyu-mat", "pairs", "nyu-mini"}
+    data_kind : {"auto", "synthgen", "nyu-mat", "nyu-labeled", "lidar", "pairs", "nyu-mini"}
     split : {"train", "test", "all"} or None
-        For ``nyu-mat`` / ``nyu-mini`` (None: ``all``).
+        For ``nyu-mat`` / ``nyu-labeled`` / ``lidar`` / ``nyu-mini`` (None: ``all``).
     source : SampleSource, optional
         Use this source instead of opening ``data`` (``data`` is then only recorded).
     init_from : path-like, optional

@@ -28,6 +28,16 @@ def exp_data(tmp_path_factory):
         cv2.imwrite(str(real / f"image_{i}.png"), rgb[..., ::-1])
         cv2.imwrite(str(real / f"depth_{i}.png"), mm)
     (real / "nyu2_mini_test.csv").write_text("pairs\n")
+    lidar = root / "outdoor_lidar"  # an outdoor_lidar look-alike: sparse uint16 1/256 m, 0 = none
+    lidar.mkdir()
+    intr = {}
+    for name in ("ddad_s01_cam01_0", "ddad_s02_cam01_0", "kitti_0000000005"):
+        rgb, d, _ = fake_frame(48, 64, rng)
+        raw = np.where(np.isfinite(d) & (rng.random(d.shape) < 0.3), np.clip(d, 0, 200) * 256, 0).astype(np.uint16)
+        cv2.imwrite(str(lidar / f"{name}_rgb.{'png' if name.startswith('kitti') else 'jpg'}"), rgb[..., ::-1])
+        cv2.imwrite(str(lidar / f"{name}_depth.png"), raw)
+        intr[name] = [50.0, 50.0, 31.5, 23.5]
+    (lidar / "intrinsics.json").write_text(json.dumps(intr))
     return root
 
 
@@ -59,8 +69,17 @@ def test_transfer_tiny(exp_data, tmp_path, capsys):
     assert json.loads((out / "arms" / "c" / "seed1" / "finetune" / "config.json").read_text()
                       )["config"]["use_roi_mask"] is True
     md = (out / "results.md").read_text()
-    assert "| (a) real only" in md and "±" in md and "within spread" in md
+    assert "| (a) real only" in md and "±" in md
+    assert any(w in md for w in ("within CI", "**better**", "**worse**"))
+    assert "Differences beyond the 95 % intervals" in md and "MiDaS" in md
     assert set(res["comparisons_vs_a"]) == set("bcde")
+    for arm, e in res["arms"].items():  # three alignments, bootstrap intervals around the mean
+        for align in ("none", "median", "lsq"):
+            a = e["evals"]["eval"][align]
+            lo, hi = a["ci95"]["abs_rel"]
+            assert lo <= a["mean"]["abs_rel"] <= hi and a["n_images"] == 4
+    c = res["paired_vs_a"]["eval"]["none"]["b"]["abs_rel"]
+    assert c["ci95"][0] <= c["diff"] <= c["ci95"][1] and c["verdict"] in ("better", "worse", "within CI")
 
 
 def test_transfer_without_indoor_skips_e(exp_data, tmp_path, capsys):
@@ -92,3 +111,107 @@ def test_transfer_bad_input(exp_data, tmp_path, capsys):
     (out / "x").write_text("taken")
     assert main(_argv(exp_data, out)) == 2
     assert "already exists" in capsys.readouterr().err and sorted(p.name for p in out.iterdir()) == ["x"]
+
+
+def _fake_nyu_labeled(root, n=30, test=(0, 1, 8, 13, 14, 15, 16, 17, 20, 27)):
+    """An nyu_v2_labeled look-alike: image_i.jpg, depth_i.png (mm), train.txt / test.txt (0-based)."""
+    from training.fake import fake_frame
+
+    root.mkdir()
+    rng = np.random.default_rng(3)
+    for i in range(n):
+        rgb, d, _ = fake_frame(48, 64, rng)
+        mm = np.where(np.isfinite(d), np.clip(d / 4, 0.8, 9.5) * 1000, 0).astype(np.uint16)
+        cv2.imwrite(str(root / f"image_{i}.jpg"), rgb[..., ::-1])
+        cv2.imwrite(str(root / f"depth_{i}.png"), mm)
+    (root / "test.txt").write_text("".join(f"{i}\n" for i in test))
+    (root / "train.txt").write_text("".join(f"{i}\n" for i in range(n) if i not in test))
+    return root
+
+
+def _mtimes(folder):
+    return {p.relative_to(folder).as_posix(): p.stat().st_mtime_ns for p in folder.rglob("*") if p.is_file()}
+
+
+def test_transfer_resume_skips_finished_runs(exp_data, tmp_path, capsys):
+    """Interrupt (a fine-tuning without done.json), then --resume: finished runs are not retrained."""
+    from training.fake import write_crowd_dataset
+
+    people = write_crowd_dataset(tmp_path / "crowd_test", n_frames=2, height=48, width=64, seed=5, n_people=4)
+    out = tmp_path / "run"
+    extra = ("--zero-shot", str(exp_data / "outdoor_lidar"), "--people-test", str(people), "--arms", "ab")
+    assert main(_argv(exp_data, out, "--seeds", "1", *extra)) == 0
+    capsys.readouterr()
+    a0, b0 = out / "arms" / "a" / "seed0", out / "arms" / "b" / "seed0"
+    assert (a0 / "finetune" / "done.json").is_file() and (b0 / "pretrain" / "done.json").is_file()
+    assert (a0 / "evals" / "people.json").is_file() and (b0 / "evals" / "pre_people.json").is_file()
+    ev = json.loads((a0 / "evals" / "people.json").read_text())
+    assert ev["people"]["count"] > 0 and "ground_error_m" in ev["people"]
+    assert (a0 / "evals" / "zs_outdoor_lidar.json").is_file() and (b0 / "evals" / "pre_zs_outdoor_lidar.json").is_file()
+    zs = json.loads((a0 / "evals" / "zs_outdoor_lidar.json").read_text())
+    assert zs["settings"]["max_depth"] == 80.0 and set(zs["by_align"]) == {"none", "median", "lsq"}
+    # simulate an interruption of b's fine-tuning (no done.json, no eval) and an outdated people evaluation
+    (b0 / "finetune" / "done.json").unlink()
+    (b0 / "eval.json").unlink()
+    stale = json.loads((a0 / "evals" / "people.json").read_text())
+    stale["signature"]["version"] = -1
+    (a0 / "evals" / "people.json").write_text(json.dumps(stale))
+    a_before, b_pre_before = _mtimes(a0 / "finetune"), _mtimes(b0 / "pretrain")
+    assert main(_argv(exp_data, out, "--seeds", "2", "--resume", *extra)) == 0
+    log = capsys.readouterr().out
+    assert "arm a seed 0: finished earlier, training skipped" in log
+    assert "arm b seed 0: pre-training finished earlier, reused" in log
+    assert "arm b seed 1: pre-training on outdoor" in log
+    assert _mtimes(a0 / "finetune") == a_before  # not retrained
+    assert _mtimes(b0 / "pretrain") == b_pre_before
+    assert (b0 / "finetune" / "done.json").is_file() and (b0 / "eval.json").is_file()
+    assert json.loads((a0 / "evals" / "people.json").read_text())["signature"]["version"] != -1  # recomputed
+    res = json.loads((out / "results.json").read_text())
+    assert res["arms_finished"] == {"a": [0, 1], "b": [0, 1]}
+    assert res["arms"]["a"]["people"]["people"]["none"]["count"] > 0
+    md = (out / "results.md").read_text()
+    assert "People-level errors" in md and "Zero-shot on outdoor_lidar" in md
+    # a third resume with nothing to do trains nothing
+    before = _mtimes(out / "arms")
+    assert main(_argv(exp_data, out, "--seeds", "2", "--resume", *extra)) == 0
+    assert "pre-training on" not in capsys.readouterr().out
+    after = _mtimes(out / "arms")
+    assert {k: v for k, v in after.items() if "/evals/" not in k and not k.endswith("eval.json")
+            and not k.endswith("zeroshot.json")} == \
+        {k: v for k, v in before.items() if "/evals/" not in k and not k.endswith("eval.json")
+         and not k.endswith("zeroshot.json")}
+    # another budget on the same folder is refused, nothing written
+    assert main(_argv(exp_data, out, "--seeds", "2", "--resume", "--budget", "small", *extra)) == 2
+    assert "--resume: budget differs" in capsys.readouterr().err
+    assert _mtimes(out / "arms") == after
+
+
+def test_transfer_refuses_nyu_mini_with_nyu_test(exp_data, tmp_path, capsys):
+    labeled = _fake_nyu_labeled(tmp_path / "nyu_v2_labeled")
+    out = tmp_path / "run"
+    assert main(_argv(exp_data, out, "--real-test", str(labeled))) == 2
+    err = capsys.readouterr().err
+    assert "share" in err and "nyu2_mini" in err and "\n" not in err.strip()
+    assert not out.exists()
+    # NYU labeled train -> NYU labeled test is fine, and so is nyu2_mini (test frames) as a zero-shot set
+    argv = ["experiment", "transfer", "--synthetic", str(exp_data / "outdoor"), "--real", str(labeled),
+            "--out", str(out), "--budget", "tiny", "--seeds", "1", "--arms", "a",
+            "--zero-shot", str(exp_data / "nyu2_mini")]
+    assert main(argv) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert res["data"]["real_kind"] == "nyu-labeled" and len(res["data"]["real_test"]) == 10
+    assert res["data"]["real_test"][:3] == ["nyu/0001", "nyu/0002", "nyu/0009"]
+
+
+def test_transfer_ablation_arms(exp_data, tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(_argv(exp_data, out, "--seeds", "1", "--arms", "afgh",
+                      "--synthetic-ablation", f"primitive={exp_data / 'indoor'}")) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert list(res["arms"]) == ["a", "f"] and set(res["skipped"]) == {"g", "h"}
+    assert "anny" in res["skipped"]["g"]
+    for bad, msg in ((["--synthetic-ablation", "people=x"], "--synthetic-ablation"),
+                     (["--synthetic-ablation", f"anny={tmp_path / 'nope'}"], "no such file")):
+        assert main(_argv(exp_data, tmp_path / "run2", *bad)) == 2
+        assert msg in capsys.readouterr().err
+    assert not (tmp_path / "run2").exists()

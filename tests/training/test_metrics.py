@@ -83,3 +83,29 @@ def test_per_image_average_and_empty_images():
     assert s["rmse"] == pytest.approx(2.0)  # mean of per-image values, not pooled sqrt(5)
     assert s["n_images"] == 2 and s["n_skipped"] == 1
     assert "rmse" in format_table(s)
+
+
+def test_alignments_recover_scale_and_shift():
+    from training.metrics import align_prediction, bootstrap_ci
+
+    rng = np.random.default_rng(0)
+    g = rng.uniform(1.0, 9.0, 500)
+    m = compute_metrics(g * 1.7, g, align="median")
+    assert m["abs_rel"] == pytest.approx(0.0, abs=1e-12)
+    assert compute_metrics(g * 1.7, g, median_scaling=True) == m
+    # affine in disparity (what MiDaS-style models output up to): lsq recovers it exactly
+    p = 1.0 / (0.5 / g + 0.1)
+    assert compute_metrics(p, g, align="lsq")["abs_rel"] == pytest.approx(0.0, abs=1e-9)
+    assert compute_metrics(p, g, align="median")["abs_rel"] > 0.05
+    aligned, ab = align_prediction(p, g, "lsq", max_depth=10.0)
+    assert ab["scale"] == pytest.approx(2.0) and ab["shift"] == pytest.approx(-0.2)
+    # a negative fitted disparity is clamped at 1 / cap
+    a2, _ = align_prediction(np.array([1.0, 2.0, 3.0]), np.array([3.0, 2.0, 1.0]), "lsq", max_depth=10.0)
+    assert np.all(a2 <= 10.0) and np.all(a2 > 0)
+    with pytest.raises(ValueError):
+        compute_metrics(p, g, align="scale")
+    mean, lo, hi = bootstrap_ci(g, 2000, seed=0)
+    assert lo < mean < hi and (lo, hi) == bootstrap_ci(g, 2000, seed=0)[1:]  # fixed rng: reproducible
+    se = g.std(ddof=1) / np.sqrt(g.size)
+    assert hi - lo == pytest.approx(2 * 1.96 * se, rel=0.15)
+    assert np.isnan(bootstrap_ci(np.array([np.nan]))[0])

@@ -143,3 +143,98 @@ def test_nyu2_mini(nyu_mini):
 
 def nyu_mini_fixed(root):
     return nyu_mini(root, "train"), nyu_mini(root, "test")
+
+
+# ----------------------------------------------------------------------------- nyu_v2_labeled, outdoor_lidar
+
+def _real_samples(name):
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2].parent / "shared" / "real-samples" / name
+    if not root.is_dir():
+        pytest.skip(f"real samples not found at {root} (../shared/real-samples/{name})")
+    return root
+
+
+def test_nyu_labeled_split_orientation_and_bias(tmp_path):
+    from training.realdata import NYU_LABELED_BIAS_M, NyuLabeledSource, check_no_overlap
+
+    root = _real_samples("nyu_v2_labeled")
+    assert detect_kind(root) == "nyu-labeled"
+    train, test = open_source(root, "auto", "train"), open_source(root, "nyu-labeled", "test")
+    assert len(train) == 795 and len(test) == 654 and not (train.nyu_indices & test.nyu_indices)
+    assert [test.load(i).key for i in range(3)] == ["nyu/0001", "nyu/0002", "nyu/0009"]  # 0-based 0, 1, 8
+    s = test.load(0)
+    assert s.rgb.shape == (480, 640, 3) and s.depth.shape == (480, 640) and s.valid.all()
+    assert s.depth.max() <= 10.0 and s.depth.min() > 0.7
+    raw = NyuLabeledSource(root, "test", bias_correction=False).load(0)
+    below = raw.depth < 10.0 - NYU_LABELED_BIAS_M
+    np.testing.assert_allclose((s.depth - raw.depth)[below], NYU_LABELED_BIAS_M, atol=1e-5)
+    # flipped back: matches nyu2_mini (the official orientation, uint16 mm) image for image
+    mini = _real_samples("nyu2_mini")
+    for k in (0, 2):  # nyu2_mini image_0 = NYU 0, image_2 = NYU 8
+        m = nyu_mini(mini, "all").load(k)
+        t = test.load(k)
+        assert np.abs(t.rgb.astype(float) - m.rgb).mean() < 4.0
+        assert abs(float(np.mean(t.depth - m.depth))) < 0.01  # unbiased after the +19.6 mm correction
+        assert np.abs(t.rgb[:, ::-1].astype(float) - m.rgb).mean() > 10.0  # the stored mirror image does not match
+    with pytest.raises(UsageError, match="share 4 NYU frame"):
+        check_no_overlap(nyu_mini(mini, "test"), test)
+    check_no_overlap(train, test)
+    check_no_overlap(train, nyu_mini(mini, "all"))
+
+
+def test_lidar_sparse_and_split():
+    from training.realdata import LidarSource
+
+    root = _real_samples("outdoor_lidar")
+    assert detect_kind(root) == "lidar"
+    every = open_source(root, "auto", None)
+    train, test = LidarSource(root, "train"), LidarSource(root, "test")
+    assert len(every) == 30 and len(train) == 9 and len(test) == 21
+    assert {p[0] for p in train.pairs}.isdisjoint(p[0] for p in test.pairs)
+    s = every.load(0)
+    assert s.key == "ddad_s01_cam01_0" and s.rgb.shape == (608, 968, 3)
+    assert 0.005 < s.valid.mean() < 0.02 and (s.depth[~s.valid] == 0).all()
+    assert 5.0 <= s.depth[s.valid].min() and s.depth.max() < 230.0  # metres (1/256 m), see its README
+    k = every.load(len(every) - 1)
+    assert k.key.startswith("kitti_") and k.rgb.shape == (375, 1242, 3) and 0.15 < k.valid.mean() < 0.25
+    assert every.intrinsics(0)[0] > 0 and every.default_max_depth == 80.0
+
+
+def test_nyu_labeled_and_lidar_layouts(tmp_path):
+    """Detection and loading on tiny look-alike folders (no real data needed)."""
+    import json
+
+    from training.realdata import LidarSource, NyuLabeledSource
+
+    nyu = tmp_path / "nyu"
+    nyu.mkdir()
+    rgb = np.zeros((4, 6, 3), np.uint8)
+    rgb[:, 0] = 255  # a white left column -> right column after the flip back
+    for i in range(3):
+        cv2.imwrite(str(nyu / f"image_{i}.jpg"), rgb, [cv2.IMWRITE_JPEG_QUALITY, 100])
+        d = np.full((4, 6), 1000 + i, np.uint16)
+        d[0, 0] = 10000
+        cv2.imwrite(str(nyu / f"depth_{i}.png"), d)
+    (nyu / "train.txt").write_text("0\n2\n")
+    (nyu / "test.txt").write_text("1\n")
+    assert detect_kind(nyu) == "nyu-labeled"
+    src = NyuLabeledSource(nyu, "train")
+    s = src.load(1)
+    assert s.key == "nyu/0003" and s.rgb[:, -1].mean() > 200 and s.rgb[:, 0].mean() < 50
+    assert s.depth[0, -1] == pytest.approx(10.0) and s.depth[1, 1] == pytest.approx(1.002 + 0.0196)
+    with pytest.raises(UsageError, match="split"):
+        NyuLabeledSource(nyu, "val")
+    lid = tmp_path / "lidar"
+    lid.mkdir()
+    cv2.imwrite(str(lid / "x_rgb.png"), rgb)
+    d = np.zeros((4, 6), np.uint16)
+    d[2, 3] = 256 * 12
+    cv2.imwrite(str(lid / "x_depth.png"), d)
+    (lid / "intrinsics.json").write_text(json.dumps({"x": [5.0, 5.0, 2.5, 1.5]}))
+    assert detect_kind(lid) == "lidar"
+    s = LidarSource(lid).load(0)
+    assert s.valid.sum() == 1 and s.depth[2, 3] == 12.0
+    with pytest.raises(UsageError, match="no train pairs"):
+        LidarSource(lid, "train")
