@@ -72,22 +72,23 @@ def joint_annotations(joints: dict[str, np.ndarray], person_id: int, K: np.ndarr
         uv, z = lens.project_world(points, world_to_camera)
         shown = lens.in_view(to_camera(points, world_to_camera))
     h, w = instance.shape
-    j3, j2 = {}, {}
     finite = np.isfinite(uv).all(axis=1)
-    cells = pixel_index(np.where(finite[:, None], uv, 0.0)).tolist()   # all joints at once: numpy per joint is slow
-    for name, p, (u, v), zz, ok, fin, (col, row) in zip(names, points, uv, z, shown, finite, cells):
-        j3[name] = [round(float(c), 5) for c in p]
-        if not fin:
-            col, row = -1, -1
-        if zz <= 0 or not ok or not (0 <= col < w and 0 <= row < h):
-            flag = "outside"
-        elif self_tolerance is not None and instance[row, col] == person_id:
-            flag = "visible" if depth[row, col] >= zz - self_tolerance else "self_occluded"
-        elif instance[row, col] == person_id and depth[row, col] >= zz - JOINT_DEPTH_TOLERANCE:
-            flag = "visible"
-        else:
-            flag = "occluded"
-        j2[name] = [float(u), float(v), flag]   # unrounded: rounding could move a joint across a pixel border
+    cells = pixel_index(np.where(finite[:, None], uv, 0.0))
+    col, row = cells[:, 0], cells[:, 1]
+    # all joints at once (a numpy lookup per joint is slow); the flags follow the rules above
+    inside = finite & ~(z <= 0) & shown & (col >= 0) & (col < w) & (row >= 0) & (row < h)
+    rr, cc = np.where(inside, row, 0), np.where(inside, col, 0)
+    own = inside & (instance[rr, cc] == person_id)
+    surface = depth[rr, cc]
+    if self_tolerance is not None:
+        seen = np.where(surface >= z - self_tolerance, "visible", "self_occluded")
+        flags = np.where(own, seen, np.where(inside, "occluded", "outside"))
+    else:
+        flags = np.where(own & (surface >= z - JOINT_DEPTH_TOLERANCE), "visible",
+                         np.where(inside, "occluded", "outside"))
+    j3 = {name: [round(c, 5) for c in p] for name, p in zip(names, points.tolist())}
+    # unrounded: rounding could move a joint across a pixel border
+    j2 = {name: [u, v, flag] for name, (u, v), flag in zip(names, uv.tolist(), flags.tolist())}
     return j3, j2
 
 
@@ -165,8 +166,13 @@ def amodal_box(vertices: np.ndarray, K: np.ndarray, world_to_camera: np.ndarray,
     front = cam[:, 2] > 0.05
     if not front.any():
         return None
-    pts = np.asarray(vertices)[front]
-    uv = project(pts, K, world_to_camera)[0] if lens is None else lens.project_world(pts, world_to_camera)[0]
+    cam = cam[front]          # projected from the camera points already computed (as project() does)
+    if lens is None:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            uvw = cam @ np.asarray(K, dtype=np.float64).T
+            uv = uvw[:, :2] / uvw[:, 2:3]
+    else:
+        uv = lens.project(cam)
     uv = uv[np.isfinite(uv).all(axis=1)]
     if not len(uv):
         return None

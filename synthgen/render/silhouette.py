@@ -59,17 +59,22 @@ def silhouette_counts(people, K: np.ndarray, world_to_camera: np.ndarray, width:
             continue
         with np.errstate(divide="ignore", invalid="ignore"):
             uv = (cam @ K.T)[:, :2] / cam[:, 2:3]
-        if in_front.all():   # the usual case; skips a slow reduction over each face's corners
+        all_front = bool(in_front.all())
+        front_uv = uv if all_front else uv[in_front]
+        lo, hi = front_uv.min(axis=0), front_uv.max(axis=0)
+        if hi[0] < 0 or hi[1] < 0 or lo[0] > width - 1 or lo[1] > height - 1:
+            # every triangle the rasteriser would keep lies off the image: no pixel centre covered
+            out[person.id] = (0, False)
+            continue
+        if all_front:   # the usual case; skips a slow reduction over each face's corners
             tris = uv[person.faces]                               # (F, 3, 2)
         else:
             tris = uv[person.faces[in_front[person.faces].all(axis=1)]]
         if in_view is not None:
             outside = bool((~in_view(cam, _NEAR)).any())
         else:
-            visible_uv = uv[in_front]
-            outside = (~in_front).any() or bool(
-                (visible_uv[:, 0] < -0.5).any() or (visible_uv[:, 0] > width - 0.5).any()
-                or (visible_uv[:, 1] < -0.5).any() or (visible_uv[:, 1] > height - 0.5).any())
+            outside = not all_front or bool(lo[0] < -0.5 or hi[0] > width - 0.5
+                                            or lo[1] < -0.5 or hi[1] > height - 0.5)
         pixels, box = _rasterize(tris, mask)
         if box is not None:
             x0, y0, x1, y1 = box
@@ -108,8 +113,8 @@ def _rasterize(tris: np.ndarray, mask: np.ndarray) -> tuple[int, tuple[int, int,
         px = lo_s[index, 0] + offset % span_s[index, 0]
         py = lo_s[index, 1] + offset // span_s[index, 0]
         a, b, cc = t[index, 0], t[index, 1], t[index, 2]
-        p = np.stack([px, py], axis=1).astype(np.float64)
-        e0, e1, e2 = _edge(a, b, p), _edge(b, cc, p), _edge(cc, a, p)
+        fx, fy = px.astype(np.float64), py.astype(np.float64)
+        e0, e1, e2 = _edge(a, b, fx, fy), _edge(b, cc, fx, fy), _edge(cc, a, fx, fy)
         covered = ((e0 >= 0) & (e1 >= 0) & (e2 >= 0)) | ((e0 <= 0) & (e1 <= 0) & (e2 <= 0))
         mask[py[covered], px[covered]] = 1
     if (~small).any():
@@ -123,5 +128,6 @@ def _rasterize(tris: np.ndarray, mask: np.ndarray) -> tuple[int, tuple[int, int,
     return int(np.count_nonzero(mask[y0:y1, x0:x1])), box
 
 
-def _edge(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
-    return (b[:, 0] - a[:, 0]) * (p[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (p[:, 0] - a[:, 0])
+def _edge(a: np.ndarray, b: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    """Twice the signed area of (a, b, p) for (N, 2) corners and (N,) pixel centres."""
+    return (b[:, 0] - a[:, 0]) * (py - a[:, 1]) - (b[:, 1] - a[:, 1]) * (px - a[:, 0])

@@ -16,10 +16,14 @@ Writes into ``OUT`` (default ``DIR/inspect``):
   centre of the wider render the lens is resampled from, i.e. the view of
   ``--camera clean``), the stored CCTV frame, and its instance pass, with the
   sampled effects written under each row;
+* ``world.png`` and ``world.json``: what the world gave (:mod:`synthgen.tools.world_stats`):
+  sky / ROI / beyond-ROI fractions, the share of frames with >= 1 % sky and with
+  >= 1 % finite depth beyond ``roi_max_depth``, depth percentiles, and the preset
+  and weather mix;
 
 and returns the numbers for the summary table (:meth:`InspectResult.table`).
 
-Statistics stream over the frames (depth and meta only, one frame at a time);
+Statistics stream over the frames (depth, roi and meta only, one frame at a time);
 depth percentiles come from a fine log histogram (bins 1.7 % wide).
 """
 
@@ -34,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from synthgen.tools import colorize
+from synthgen.tools.world_stats import WorldStats, world_figure
 from synthgen.dataset import format as fmt
 from synthgen.dataset import Dataset, Frame, open_dataset
 
@@ -104,6 +109,7 @@ class InspectResult:
     visible_measure: str
     visible_values: np.ndarray
     box_heights: np.ndarray
+    world: WorldStats | None = None
 
     @property
     def all_depth(self) -> DepthStats:
@@ -147,6 +153,8 @@ class InspectResult:
             rows.append((f"ROI <= {self.roi_max_depth:g} m",
                          f"{100 * (d.finite - d.beyond_roi) / d.pixels:.2f}% of pixels, "
                          f"{100 * (d.finite - d.beyond_roi) / max(d.finite, 1):.2f}% of finite depth"))
+        if self.world is not None:
+            rows.extend(self.world.table_rows())
         width = max(len(k) for k, _ in rows)
         return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
 
@@ -185,6 +193,7 @@ def inspect_dataset(path: str | os.PathLike, out: str | os.PathLike | None = Non
     stat_frames = frames if max_frames is None or max_frames >= len(frames) else \
         [frames[i] for i in np.unique(np.linspace(0, len(frames) - 1, max_frames).round().astype(int))]
     depth_stats: dict[str, DepthStats] = {}
+    world = WorldStats(ds.roi_max_depth)
     people, visible, vis_fraction, vis_pixels, box_h = [], [], [], [], []
     has_fraction = False
     resolution = None
@@ -195,6 +204,7 @@ def inspect_dataset(path: str | os.PathLike, out: str | os.PathLike | None = Non
         meta = frame.meta
         period = entries.get(frame.key, {}).get("period") or meta.get("period") or "other"
         depth_stats.setdefault(period, DepthStats()).add(frame.depth, ds.roi_max_depth)
+        world.add(frame.depth, frame.roi, meta)
         if resolution is None:
             resolution = (int(meta["width"]), int(meta["height"]))
         ppl = meta.get("people", [])
@@ -215,7 +225,7 @@ def inspect_dataset(path: str | os.PathLike, out: str | os.PathLike | None = Non
         sequences=len(ds.sequences), resolution=resolution, periods=periods, roi_max_depth=ds.roi_max_depth,
         depth=depth_stats, people_per_frame=np.asarray(people, int), visible_per_frame=np.asarray(visible, int),
         visible_measure=measure, visible_values=np.asarray(vis_fraction if has_fraction else vis_pixels, float),
-        box_heights=np.asarray(box_h, int))
+        box_heights=np.asarray(box_h, int), world=world)
 
     sample_frames = pick_samples(ds, frames, samples)
     pct = result.all_depth.percentiles((1, 99))
@@ -228,6 +238,9 @@ def inspect_dataset(path: str | os.PathLike, out: str | os.PathLike | None = Non
     result.files.append(out / "depth_histogram.png")
     _save(people_figure(result), out / "people.png")
     result.files.append(out / "people.png")
+    _save(world_figure(world), out / "world.png")
+    fmt.write_json(out / "world.json", world.to_dict())
+    result.files.extend([out / "world.png", out / "world.json"])
     if (ds.header.get("config") or {}).get("camera") == "cctv":
         sheet = camera_effects_sheet(ds, frames, min(samples, 4), tile_width)
         if sheet is not None:

@@ -79,3 +79,39 @@ def test_level_of_detail(anny_ready):
     assert anny_ready.select_topology(100) == "notoes_collapse10pc"
     assert anny_ready.select_topology(30) == "notoes_collapse5pc"
     assert anny_ready.select_topology(5) == "notoes_collapse3pc"
+
+
+def test_clothing_masks_per_bone_equal_the_per_vertex_names(anny_ready):
+    from synthgen.assets.bodies.anny_clothing import TORSO_PREFIXES, _bone_prefix_mask
+
+    model = anny_ready._model("anny")
+    labels = list(model.model.bone_labels)
+    names = np.array(labels, dtype=object)[model.dominant]
+    for prefixes in (TORSO_PREFIXES, ("upperarm01.L", "upperarm02.L"), ("foot.R", "toe"), ("head",), ("eye",)):
+        expected = np.array([str(n).startswith(prefixes) for n in names])
+        np.testing.assert_array_equal(_bone_prefix_mask(model.dominant, labels, prefixes), expected)
+
+
+def test_one_full_mesh_pass_gives_the_same_rest_models_cached_or_not(anny_ready):
+    from synthgen.assets.bodies.anny_crowd import AnnyCrowd
+
+    rng = np.random.default_rng(8)
+    bodies = anny_ready.sample_bodies(rng, 9)
+    for i, b in enumerate(bodies):
+        b["topology"] = anny_ready.TOPOLOGIES[0] if i % 3 else anny_ready.TOPOLOGIES[1]
+    apps = [sample_appearance(np.random.default_rng(i)) for i in range(9)]
+    anny_ready._MEASURED.clear()
+    fresh = AnnyCrowd(bodies, apps)                       # measures and keeps the full-mesh group's rows
+    assert anny_ready.measured(bodies)
+    cached = AnnyCrowd(bodies, apps)                      # measurements from the cache, rest models rebuilt
+    idx = fresh.groups[anny_ready.TOPOLOGIES[0]]
+    chunks = list(anny_ready._rest_chunks(anny_ready.TOPOLOGIES[0], [bodies[i] for i in idx]))
+    for crowd in (fresh, cached):
+        v, p = crowd._rest[anny_ready.TOPOLOGIES[0]]
+        assert np.array_equal(v.numpy(), np.concatenate([c[0].numpy() for c in chunks]))
+        assert np.array_equal(p.numpy(), np.concatenate([c[1].numpy() for c in chunks]))
+    np.testing.assert_array_equal(fresh.heights, cached.heights)
+    np.testing.assert_array_equal(fresh._kp_rest.numpy(), cached._kp_rest.numpy())
+    for a, b in zip(fresh.people, cached.people):
+        np.testing.assert_array_equal(a.colors, b.colors)
+        np.testing.assert_array_equal(a.face_materials, b.face_materials)

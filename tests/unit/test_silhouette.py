@@ -28,3 +28,24 @@ def test_counts_pixel_centres_of_a_facing_rectangle_small_and_large():
     assert counts[1] == (12, False)
     pixels, truncated = counts[2]
     assert abs(pixels - 31 * 37) <= 37 and truncated      # large triangles: exact up to 1/16 px rounding
+
+
+def test_people_off_the_image_count_nothing_and_are_not_truncated():
+    cam = Camera(64, 48, 60.0, np.array([0.0, 0.0, 0.0]), yaw_deg=0.0, pitch_deg=0.0)
+    K, T = cam.K, cam.world_to_camera
+    f = K[0, 0]
+
+    def rect(pid, u0, u1, v0, v1, dist=10.0):
+        def w(u, v):
+            return [dist, -(u - K[0, 2]) * dist / f, -(v - K[1, 2]) * dist / f]
+        return _quad(pid, [w(u0, v0), w(u1, v0), w(u1, v1), w(u0, v1)])
+
+    people = [rect(1, -30.0, -0.6, 5.0, 20.0),        # left of the image, right edge short of column 0
+              rect(2, 63.4, 90.0, 5.0, 20.0),         # right of the last column centre (63)
+              rect(3, 10.0, 20.0, -40.0, -0.2),       # above
+              rect(4, 10.0, 20.0, 47.3, 80.0),        # below the last row centre (47)
+              rect(5, -30.0, 0.0, 5.0, 7.5),          # touches column 0's centres: rows 5..7
+              _quad(6, [[-5.0, 1.0, 1.0], [-5.0, -1.0, 1.0], [-5.0, -1.0, -1.0], [-5.0, 1.0, -1.0]])]  # behind
+    counts = silhouette_counts(people, K, T, 64, 48)
+    assert counts[1] == counts[2] == counts[3] == counts[4] == counts[6] == (0, False)
+    assert counts[5] == (3, True)

@@ -48,6 +48,16 @@ class Dressing:
     face_materials: np.ndarray
 
 
+def _bone_prefix_mask(dominant: np.ndarray, bone_labels: list[str], prefixes: tuple[str, ...]) -> np.ndarray:
+    """(V,) bool: the vertex's dominant bone name starts with one of ``prefixes``.
+
+    Decided once per bone (B names) and looked up per vertex, instead of a Python
+    ``str.startswith`` per vertex (13718 on the full mesh, for every person).
+    """
+    per_bone = np.fromiter((str(n).startswith(prefixes) for n in bone_labels), dtype=bool, count=len(bone_labels))
+    return per_bone[dominant]
+
+
 def _along(v: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Position of points ``v`` (N,3) along the segment a->b: 0 at a, 1 at b."""
     d = b - a
@@ -77,8 +87,7 @@ def dress(appearance: Appearance, rest_vertices: np.ndarray, faces: np.ndarray, 
     """
     v = np.asarray(rest_vertices, dtype=np.float64)
     J = {n: i for i, n in enumerate(bone_labels)}
-    names = np.array(bone_labels, dtype=object)[dominant]
-    starts = lambda *p: np.array([str(n).startswith(p) for n in names])  # noqa: E731
+    starts = lambda *p: _bone_prefix_mask(dominant, bone_labels, p)  # noqa: E731
     head = lambda n: bone_heads[J[n]]  # noqa: E731
     region = np.zeros(len(v), dtype=np.int8)
     top, bottom, shoes, hair, eyes = (REGIONS.index(r) for r in ("top", "bottom", "shoes", "hair", "eyes"))
@@ -141,6 +150,5 @@ def _colors(a: Appearance, v: np.ndarray, region: np.ndarray) -> np.ndarray:
 
 def clothed_torso(region: np.ndarray, dominant: np.ndarray, bone_labels: list[str]) -> bool:
     """True when every torso and pelvis vertex (by dominant bone) wears the top or the bottom."""
-    names = np.array(bone_labels, dtype=object)[dominant]
-    torso = np.array([str(n).startswith(TORSO_PREFIXES) for n in names])
+    torso = _bone_prefix_mask(dominant, bone_labels, TORSO_PREFIXES)
     return bool(np.isin(region[torso], [REGIONS.index("top"), REGIONS.index("bottom")]).all())

@@ -68,21 +68,28 @@ class AnnyCrowd:
         self.variation = np.array([np.random.default_rng([int(s), 77]).uniform(-1, 1, 4) for s in seeds]
                                   ).reshape(self.n, 4)
         self.abd = np.array([relaxed_abduction(b["weight"], b["muscle"]) for b in bodies])
-        self.heights, kp_rest = am.measure(bodies)
-        self._kp_rest = torch.as_tensor(kp_rest)
         self.groups: dict[str, np.ndarray] = {}
         topo = [b.get("topology", am.TOPOLOGIES[0]) for b in bodies]
         for t in am.TOPOLOGIES:
             idx = np.flatnonzero(np.array(topo, dtype=object) == t)
             if len(idx):
                 self.groups[t] = idx
+        # one full-mesh pass measures everybody and gives the full-topology group its rest models;
+        # when scene sampling measured the same bodies, the measurements come from its cache and
+        # only the full-topology group's rest models are built
+        keep = None if am.measured(bodies) else self.groups.get(am.TOPOLOGIES[0])
+        self.heights, kp_rest, full = am.measure_and_keep(bodies, keep)
+        self._kp_rest = torch.as_tensor(kp_rest)
         self.people: list[AnnyPerson | None] = [None] * self.n
         self._rest: dict[str, tuple] = {}
         for t, idx in self.groups.items():
             model = am._model(t)
-            chunks = list(am._rest_chunks(t, [bodies[i] for i in idx]))
-            verts = torch.cat([c[0] for c in chunks])
-            poses = torch.cat([c[1] for c in chunks])
+            if t == am.TOPOLOGIES[0] and full is not None:
+                verts, poses = full
+            else:
+                chunks = list(am._rest_chunks(t, [bodies[i] for i in idx]))
+                verts = torch.cat([c[0] for c in chunks])
+                poses = torch.cat([c[1] for c in chunks])
             self._rest[t] = (verts, poses)
             labels = list(model.model.bone_labels)
             heads = poses[:, :, :3, 3].numpy()

@@ -202,8 +202,25 @@ def _rest_chunks(topology: str, bodies: list[dict]):
             yield r["rest_vertices"], r["rest_bone_poses"]
 
 
+#: The last :func:`measure` result, keyed by the phenotypes (scene sampling measures a crowd, then
+#: :class:`.anny_crowd.AnnyCrowd` measures the same bodies again: one full-mesh pass serves both).
+_MEASURED: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _measure_key(bodies: list[dict]) -> bytes:
+    return _phenotype_tensor(bodies).numpy().tobytes()
+
+
+def measured(bodies: list[dict]) -> bool:
+    """Whether :func:`measure` of these phenotypes is cached (a call would build nothing)."""
+    return bool(bodies) and _measure_key(bodies) in _MEASURED
+
+
 def measure(bodies: list[dict]) -> tuple[np.ndarray, np.ndarray]:
     """Standing heights and rest-pose COCO keypoints of ``bodies`` from the full mesh.
+
+    The rest shapes depend on the phenotypes alone, so the last result is kept (one entry,
+    N x 24 numbers) and a second call with the same phenotypes does not rebuild them.
 
     Returns
     -------
@@ -212,12 +229,52 @@ def measure(bodies: list[dict]) -> tuple[np.ndarray, np.ndarray]:
     keypoints : (N, 23, 3) float32
         anny's 23 keypoints (17 COCO + toes and heels) in the rest pose, anny frame.
     """
+    heights, points, _ = measure_and_keep(bodies)
+    return heights, points
+
+
+def measure_and_keep(bodies: list[dict], keep: np.ndarray | None = None):
+    """:func:`measure`, and the full-mesh rest models of the people ``keep`` from the same pass.
+
+    Parameters
+    ----------
+    bodies : list of dict
+        Phenotypes.
+    keep : (K,) int, optional
+        Sorted indices into ``bodies`` whose rest models to return.
+
+    Returns
+    -------
+    heights : (N,) float64
+    keypoints : (N, 23, 3) float32
+    kept : tuple of torch tensors or None
+        ``(rest_vertices (K, V, 3), rest_bone_poses (K, 104, 4, 4))`` float32 of the full mesh,
+        the rows :func:`_rest_chunks` gives those people (rows do not depend on the batch); None
+        without ``keep``, or when the measurements came from the cache (then nothing was built).
+    """
     if not bodies:
-        return np.zeros(0), np.zeros((0, 23, 3), np.float32)
+        return np.zeros(0), np.zeros((0, 23, 3), np.float32), None
+    key = _measure_key(bodies)
+    if key in _MEASURED and keep is None:
+        heights, points = _MEASURED[key]
+        return heights.copy(), points.copy(), None
+    import torch
+
     kp = _model("anny") and _KEYPOINTS["regressor"]
-    heights, points = [], []
-    for verts, _ in _rest_chunks("anny", bodies):
+    heights, points, kept_v, kept_p = [], [], [], []
+    keep = None if keep is None else np.asarray(keep, dtype=np.int64)
+    start = 0
+    for verts, poses in _rest_chunks("anny", bodies):
         z = verts[..., 2]
         heights.append((z.max(1).values - z.min(1).values).numpy().astype(np.float64))
         points.append(kp({"vertices": verts}).numpy())
-    return np.concatenate(heights), np.concatenate(points)
+        if keep is not None:
+            rows = torch.as_tensor(keep[(keep >= start) & (keep < start + len(verts))] - start)
+            kept_v.append(verts[rows])
+            kept_p.append(poses[rows])
+        start += len(verts)
+    result = (np.concatenate(heights), np.concatenate(points))
+    _MEASURED.clear()
+    _MEASURED[key] = result
+    kept = None if keep is None else (torch.cat(kept_v), torch.cat(kept_p))
+    return result[0].copy(), result[1].copy(), kept
