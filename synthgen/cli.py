@@ -29,7 +29,11 @@ def _add_render(sub) -> None:
     p.add_argument("--crowd", type=int, default=None, help="people per sequence (default: the preset's, 200)")
     p.add_argument("--hours", default=d.hours,
                    help="day, dawn, dusk, night, an hour (20.5, 20:30) or a range (6-9); sampled per sequence")
-    p.add_argument("--scene", default=d.scene, help="preset name in scenes/ or a .toml path")
+    p.add_argument("--scene", default=d.scene,
+                   help="preset name in scenes/ or a .toml path; or a mix drawn per sequence: 'mix' (every "
+                        "shipped preset) or NAME:W,NAME:W (relative weights)")
+    p.add_argument("--weather", default=d.weather,
+                   help="clear (default), overcast, fog, rain, or mix (drawn per sequence); changes only the image")
     p.add_argument("--sequences", type=int, default=d.sequences, help="number of sequences")
     p.add_argument("--frames", type=int, default=d.frames, help="frames per sequence")
     p.add_argument("--fps", type=float, default=d.fps, help="frame rate of sequences")
@@ -75,7 +79,7 @@ def _run_render(args: argparse.Namespace) -> int:
         backend="cycles+raster" if args.backend == "cycles" and args.ground_truth == "raster" else args.backend,
         site=Site(args.latitude, args.longitude, args.date, args.timezone),
         overwrite=args.overwrite, resume=args.resume, workers=args.workers, ray=args.ray,
-        camera=args.camera, people=args.people, quality=args.quality, device=args.device)
+        camera=args.camera, people=args.people, quality=args.quality, device=args.device, weather=args.weather)
     from synthgen.render.pipeline import render_dataset
 
     summary = render_dataset(config, progress=not args.quiet)

@@ -44,6 +44,9 @@ class Camera:
         Downward tilt of the optical axis below the horizon, degrees.
     roll_deg : float
         Rotation about the optical axis, degrees (positive = clockwise in the image).
+    mount : str
+        Where the camera hangs (:data:`MOUNTS`): ``mast`` (elevated CCTV), ``pole`` (a low
+        pole looking almost level), ``corner`` (a building corner) or ``handheld`` (eye level).
     """
 
     width: int
@@ -53,6 +56,7 @@ class Camera:
     yaw_deg: float
     pitch_deg: float
     roll_deg: float = 0.0
+    mount: str = "mast"
 
     @property
     def focal_px(self) -> float:
@@ -94,13 +98,13 @@ class Camera:
         """JSON-safe parameters."""
         return {"width": self.width, "height": self.height, "hfov_deg": self.hfov_deg,
                 "position": [float(x) for x in self.position], "yaw_deg": self.yaw_deg,
-                "pitch_deg": self.pitch_deg, "roll_deg": self.roll_deg}
+                "pitch_deg": self.pitch_deg, "roll_deg": self.roll_deg, "mount": self.mount}
 
     @classmethod
     def from_dict(cls, d: dict) -> "Camera":
         return cls(int(d["width"]), int(d["height"]), float(d["hfov_deg"]),
                    np.asarray(d["position"], dtype=np.float64), float(d["yaw_deg"]),
-                   float(d["pitch_deg"]), float(d.get("roll_deg", 0.0)))
+                   float(d["pitch_deg"]), float(d.get("roll_deg", 0.0)), str(d.get("mount", "mast")))
 
 
 def to_camera(points: np.ndarray, world_to_camera: np.ndarray) -> np.ndarray:
@@ -190,4 +194,69 @@ def sample_handheld_camera(width: int, height: int, ranges: dict, rng: np.random
     yaw = float(np.degrees(np.arctan2(look[1] - xy[1], look[0] - xy[0])) + rng.normal(0.0, 8.0))
     position = np.array([xy[0], xy[1], draw("height_m", (1.3, 1.8))])
     return Camera(width, height, draw("hfov_deg", (55.0, 65.0)), position, yaw % 360.0,
-                  draw("pitch_deg", (-5.0, 25.0)), draw("roll_deg", (-4.0, 4.0)))
+                  draw("pitch_deg", (-5.0, 25.0)), draw("roll_deg", (-4.0, 4.0)), "handheld")
+
+
+#: Camera mounts, in the order of a preset's ``[camera] mounts`` weights.
+MOUNTS: tuple[str, ...] = ("mast", "pole", "corner", "handheld")
+
+#: Default ranges of the mounts besides ``mast`` (whose ranges are ``[camera]``'s own):
+#: ``height_m`` above the ground, ``pitch_deg`` downward, ``distance_m`` horizontal distance
+#: to the aimed-at point.
+MOUNT_DEFAULTS: dict[str, dict[str, tuple[float, float]]] = {
+    "pole": {"height_m": (2.5, 4.0), "pitch_deg": (-2.0, 8.0), "distance_m": (6.0, 40.0)},
+    "corner": {"height_m": (3.5, 9.0), "pitch_deg": (4.0, 22.0), "distance_m": (8.0, 70.0)},
+    "handheld": {"height_m": (1.5, 1.8), "pitch_deg": (-4.0, 6.0), "distance_m": (3.0, 25.0)},
+}
+
+
+def mount_range(ranges: dict, mount: str, key: str) -> tuple[float, float]:
+    """The ``[lo, hi]`` range ``key`` of ``mount``: the preset's ``[camera.MOUNT]`` value or the default."""
+    own = ranges.get(mount) or {}
+    lo, hi = own.get(key, MOUNT_DEFAULTS[mount][key])
+    return float(lo), float(hi)
+
+
+def sample_mount_camera(mount: str, width: int, height: int, ranges: dict, target_xy: np.ndarray,
+                        rng: np.random.Generator, corners: np.ndarray | None = None) -> Camera | None:
+    """Draw a camera of ``mount`` that looks at ``target_xy``.
+
+    ``mast`` is :func:`sample_cctv_camera`.  ``pole`` and ``handheld`` stand ``distance_m``
+    from the target in a direction drawn from ``azimuth_deg`` and look towards it, nearly
+    level.  ``corner`` hangs 0.5 m out from one of ``corners`` (rows ``x, y, dx, dy, wall``
+    from :class:`synthgen.scene.model.Environment`) that has the target ``distance_m`` away
+    and within 60 degrees of its outward diagonal (so it looks away from its own walls), below the wall's top; ``None`` when no
+    corner qualifies.  ``hfov_deg`` and ``roll_deg`` come from ``[camera]`` for every mount.
+    """
+    if mount == "mast":
+        return sample_cctv_camera(width, height, ranges, target_xy, rng)
+
+    def draw(key: str, default: tuple[float, float]) -> float:
+        lo, hi = ranges.get(key) or default
+        return float(rng.uniform(lo, hi))
+
+    hfov = draw("hfov_deg", (45.0, 90.0))
+    roll = draw("roll_deg", (-3.0, 3.0))
+    h = float(rng.uniform(*mount_range(ranges, mount, "height_m")))
+    pitch = float(rng.uniform(*mount_range(ranges, mount, "pitch_deg")))
+    d_lo, d_hi = mount_range(ranges, mount, "distance_m")
+    target = np.asarray(target_xy, dtype=float)
+    if mount == "corner":
+        if corners is None or len(corners) == 0:
+            return None
+        to_target = target[None, :] - corners[:, :2]
+        dist = np.hypot(to_target[:, 0], to_target[:, 1])
+        cos = np.einsum("ij,ij->i", to_target / np.maximum(dist, 1e-9)[:, None], corners[:, 2:4])
+        ok = np.nonzero((dist >= d_lo) & (dist <= d_hi) & (cos >= np.cos(np.radians(60.0)))
+                        & (corners[:, 4] >= 2.5))[0]
+        if len(ok) == 0:
+            return None
+        row = corners[ok[rng.integers(len(ok))]]
+        xy = row[:2] + 0.5 * row[2:4]
+        h = min(h, float(row[4]) - 0.3)
+    else:
+        azimuth = np.radians(draw("azimuth_deg", (0.0, 360.0)))
+        xy = target + float(rng.uniform(d_lo, d_hi)) * np.array([np.cos(azimuth), np.sin(azimuth)])
+    look = target - xy
+    yaw = (float(np.degrees(np.arctan2(look[1], look[0]))) + float(rng.normal(0.0, 6.0))) % 360.0
+    return Camera(width, height, hfov, np.array([xy[0], xy[1], h]), yaw, pitch, roll, mount)

@@ -21,7 +21,8 @@ from synthgen.backends import BACKENDS, check_device
 from synthgen.backends.quality import DEFAULT_QUALITY, Quality, get_quality
 from synthgen.core.timeofday import Site, parse_hours
 from synthgen.errors import UsageError
-from synthgen.scene.catalog import preset_path
+from synthgen.scene.catalog import scene_mix
+from synthgen.scene.weather import check_weather_mode
 
 MAX_CROWD = 5000
 MAX_PIXELS = 4096 * 4096
@@ -41,7 +42,9 @@ class RenderConfig:
         ``day``, ``dawn``, ``dusk``, ``night``, an hour (``20.5``, ``20:30``) or a
         range (``6-9``); the hour is sampled per sequence.
     scene : str
-        Preset name (a file ``scenes/NAME.toml``) or a path to a preset file.
+        Preset name (a file ``scenes/NAME.toml``) or a path to a preset file; or a mix drawn
+        per sequence: ``mix`` (every shipped preset) or ``NAME:W,NAME:W`` (relative weights),
+        see :func:`synthgen.scene.catalog.scene_mix`.
     sequences : int
         Number of sequences (each with its own camera, crowd, hour).
     frames : int
@@ -89,6 +92,9 @@ class RenderConfig:
     people : str
         Body model (:mod:`synthgen.assets.bodies`): ``primitive`` (rigid lofted parts) or
         ``anny`` (skinned MakeHuman bodies; needs anny's cache, see ``scripts/setup.sh``).
+    weather : str
+        ``clear``, ``overcast``, ``fog``, ``rain`` or ``mix`` (drawn per sequence);
+        :func:`synthgen.scene.weather.sample_weather`.  It changes only the image.
     """
 
     crowd: int | None = None
@@ -112,6 +118,7 @@ class RenderConfig:
     quality: str = DEFAULT_QUALITY
     device: str | None = "auto"
     people: str = DEFAULT_BODY_MODEL
+    weather: str = "clear"
 
     def hour_range(self) -> tuple[float, float]:
         """Parsed ``hours``."""
@@ -152,7 +159,8 @@ class RenderConfig:
             check_cache()
         if self.backend not in BACKENDS:
             raise UsageError(f"--backend {self.backend!r}: unknown backend (known: {', '.join(BACKENDS)})")
-        preset_path(self.scene)
+        scene_mix(self.scene)
+        check_weather_mode(self.weather)
         self.rgb_quality()
         check_device(self.backend, self.device, probe=not self.ray)
         check_output_dir(self.out)
@@ -172,6 +180,8 @@ class RenderConfig:
             d.pop("camera")   # clean datasets keep the dataset.json they always had
         if d.get("people") == DEFAULT_BODY_MODEL:
             d.pop("people")   # and so do primitive-people datasets
+        if d.get("weather") == "clear":
+            d.pop("weather")   # and clear-weather ones
         return d
 
 

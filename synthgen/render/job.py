@@ -21,8 +21,9 @@ from synthgen.render.camera_effects import (CctvCamera, EffectsState, dataset_re
 from synthgen.render.config import RenderConfig
 from synthgen.scene.crowd import PlacementError
 from synthgen.scene.model import Scene, people_geometry
-from synthgen.scene.presets import load_preset
+from synthgen.scene.presets import load_scene, pick_preset
 from synthgen.scene.sampling import sample_scene, sequence_seed
+from synthgen.scene.weather import sample_weather
 
 #: ``report(sequence, frame, visible_people)``, called after each completed frame
 #: (frame is -1 where an executor only learns of whole sequences).
@@ -40,31 +41,62 @@ class RenderJob:
     config : RenderConfig
         The validated configuration.
     preset : dict
-        The loaded preset (see :mod:`synthgen.scene.presets`).
-    crowd : int
-        People per sequence.
+        The loaded preset (see :mod:`synthgen.scene.presets`); under a mix, its first.
+    crowd : int or None
+        People per sequence; None (a mix without ``--crowd``) takes each preset's default.
     hours : tuple of float
         Local hour range sampled per sequence.
     done : frozenset of str
         Manifest keys (``SSSS/FFFFFF``) already complete.
+    presets : dict of str to dict, optional
+        Under ``--scene mix``: every preset of the mix by name.
+    weights : dict of str to float, optional
+        Under ``--scene mix``: the mix weights; each sequence draws its preset
+        (:func:`synthgen.scene.presets.pick_preset`, its own random stream).
     """
 
     out: Path
     config: RenderConfig
     preset: dict
-    crowd: int
+    crowd: int | None
     hours: tuple[float, float]
     done: frozenset[str]
+    presets: dict | None = None
+    weights: dict | None = None
+
+    def preset_of(self, seq: int) -> dict:
+        """Sequence ``seq``'s preset: the one preset, or the one drawn from the mix."""
+        if not self.weights:
+            return self.preset
+        return self.presets[pick_preset(self.weights, self.config.seed, seq)]
+
+    def crowd_of(self, preset: dict) -> int:
+        """People per sequence of ``preset``: ``--crowd``, else the preset's default; under a mix
+        capped at the preset's ``[crowd] max`` (a room holds fewer people than a square)."""
+        crowd = int(self.crowd if self.crowd is not None else preset.get("crowd", {}).get("default", 200))
+        cap = preset.get("crowd", {}).get("max")
+        return min(crowd, int(cap)) if self.weights and cap is not None else crowd
+
+    def all_presets(self) -> list[dict]:
+        """Every preset a sequence can draw."""
+        return list(self.presets.values()) if self.weights else [self.preset]
 
     def scene(self, seq: int) -> Scene:
-        """Sample sequence ``seq``'s scene; a crowd that cannot fit is a :class:`UsageError`."""
+        """Sample sequence ``seq``'s scene; a crowd that cannot fit is a :class:`UsageError`.
+
+        The weather is drawn from its own stream (``--weather``), so the scene is the same
+        under any weather but for ``Scene.weather``."""
         width, height = self.config.resolution
+        preset = self.preset_of(seq)
+        crowd = self.crowd_of(preset)
+        weather = sample_weather(self.config.weather, self.config.seed, seq, indoor=bool(preset.get("indoor")))
         try:
-            return sample_scene(self.preset, seed=sequence_seed(self.config.seed, seq), crowd=self.crowd,
+            return sample_scene(preset, seed=sequence_seed(self.config.seed, seq), crowd=crowd,
                                 hours=self.hours, width=width, height=height, frames=self.config.frames,
-                                fps=self.config.fps, site=self.config.site, people=self.config.people)
+                                fps=self.config.fps, site=self.config.site, people=self.config.people,
+                                weather=weather)
         except PlacementError as exc:
-            raise UsageError(f"--crowd {self.crowd}: {exc} in preset {self.preset['name']}") from None
+            raise UsageError(f"--crowd {crowd}: {exc} in preset {preset['name']}") from None
 
     def refreshed(self) -> "RenderJob":
         """This job with ``done`` re-read from the manifest (what other workers finished since)."""
@@ -171,7 +203,7 @@ def cctv_camera(job: RenderJob, scene: Scene) -> CctvCamera:
     effects = sample_camera_effects(effect_ranges(scene.preset), scene.camera, seed=scene.seed,
                                     sun_elevation=scene.sun_elevation, indoor=bool(scene.preset.get("indoor")),
                                     frames=job.config.frames,
-                                    canvas=dataset_render_size(job.preset, width, height))
+                                    canvas=_canvas(job.all_presets(), width, height))
     camera = CctvCamera(effects, scene.camera, scene.seed, scene.fps)
     camera.restart(0, EffectsState())
     return camera
@@ -202,13 +234,19 @@ def _catch_up(job: RenderJob, seq: int, backend, camera: CctvCamera, frame: int,
         camera.rgb(backend.render(posed(w)).rgb, w)
 
 
+def _canvas(presets: list[dict], width: int, height: int) -> tuple[int, int]:
+    """The widest ``--camera cctv`` pinhole canvas over ``presets`` (one backend serves a whole mix)."""
+    sizes = [dataset_render_size(p, width, height) for p in presets]
+    return max(w for w, _ in sizes), max(h for _, h in sizes)
+
+
 def backend_size(config: RenderConfig, preset: dict | None = None) -> tuple[int, int]:
     """The image size the backend renders: the output size, or under ``--camera cctv`` the wider
-    pinhole canvas every lens the preset's ranges can draw is resampled from."""
+    pinhole canvas every lens the preset's (or the mix's presets') ranges can draw is resampled from."""
     width, height = config.resolution
     if config.camera != "cctv":
         return width, height
-    return dataset_render_size(preset if preset is not None else load_preset(config.scene), width, height)
+    return _canvas([preset] if preset is not None else list(load_scene(config.scene)[0].values()), width, height)
 
 
 def write_frame(out: Path, scene: Scene, seq: int, frame: int, result, roi_max_depth: float,
@@ -223,6 +261,7 @@ def write_frame(out: Path, scene: Scene, seq: int, frame: int, result, roi_max_d
     """
     people = people_annotations(scene, frame, result.instance, result.depth, geometry, lens=lens)
     meta = frame_metadata(scene, seq, frame, people, dist=dist, camera_effects=camera_effects)
+    meta["weather"] = scene.weather.to_dict()
     fmt.write_frame_files(out, seq, frame, rgb=result.rgb, depth=result.depth, instance=result.instance,
                           semantic=result.semantic, meta=meta, roi_max_depth=roi_max_depth)
     return sum(1 for p in people if p["bbox"] is not None)

@@ -34,7 +34,7 @@ from synthgen.dataset.lock import DatasetLock
 from synthgen.errors import OutputError, UsageError
 from synthgen.render.config import RenderConfig
 from synthgen.render.job import RenderJob
-from synthgen.scene.presets import load_preset
+from synthgen.scene.presets import load_scene
 
 
 @dataclass
@@ -134,15 +134,25 @@ def render_dataset(config: RenderConfig, progress: bool = True,
         # record (and hand the workers) the kind auto resolved to, None where no Cycles renders:
         # resuming the same command on the same machine resolves the same way, so the configs match
         config = dataclasses.replace(config, device=device.kind if device is not None else None)
-    preset = load_preset(config.scene)
-    crowd = int(config.crowd if config.crowd is not None else preset.get("crowd", {}).get("default", 200))
+    presets, weights = load_scene(config.scene)
+    preset = next(iter(presets.values()))
     resolved = config.to_dict()
-    resolved["crowd"] = crowd
-    resolved["scene"] = preset["name"]
+    if weights is None:
+        crowd = int(config.crowd if config.crowd is not None else preset.get("crowd", {}).get("default", 200))
+        resolved["crowd"] = crowd
+        resolved["scene"] = preset["name"]
+    else:
+        # a mix: the presets and weights drawn from; without --crowd each preset's default
+        crowd = None if config.crowd is None else int(config.crowd)
+        resolved["crowd"] = crowd if crowd is not None else {n: int(p.get("crowd", {}).get("default", 200))
+                                                              for n, p in presets.items()}
+        resolved["scene"] = "mix"
+        resolved["scene_weights"] = dict(weights)
     header = fmt.dataset_header(resolved, config.roi_max_depth)
     done = prepare_output(config, header)
     get_backend(config.backend)
-    job = RenderJob(Path(config.out), config, preset, crowd, config.hour_range(), frozenset(done))
+    job = RenderJob(Path(config.out), config, preset, crowd, config.hour_range(), frozenset(done),
+                    presets if weights else None, weights)
     tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
     # sample the first scene before writing anything: a crowd that cannot fit fails here
     first = (tasks[0], job.scene(tasks[0])) if tasks else (None, None)
@@ -159,7 +169,7 @@ def render_dataset(config: RenderConfig, progress: bool = True,
         _remove_stale_temporaries(out)
         if not (out / fmt.DATASET_FILE).exists():
             fmt.write_json(out / fmt.DATASET_FILE, header)
-        job = RenderJob(out, config, preset, crowd, job.hours, frozenset(done))
+        job = RenderJob(out, config, preset, crowd, job.hours, frozenset(done), job.presets, job.weights)
         tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
         first_scene = first[1] if tasks and tasks[0] == first[0] else None
         if device is not None and tasks and progress:   # --quiet: errors only

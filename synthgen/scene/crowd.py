@@ -7,7 +7,9 @@ hash keeps every pair of people at least ``r_i + r_j + margin`` apart.
 
 Three groups make the crowd look like a festival entrance rather than noise:
 queues in lanes in front of gates, dense clusters (in front of the stage and
-stalls, or friends standing together) and sparse walkers.
+stalls, or friends standing together) and sparse walkers.  A share of the
+clusters can be *packed*: filled front to back against the stage (or a stall),
+as tight as the footprints allow (about 2 people per square metre).
 """
 
 from __future__ import annotations
@@ -67,6 +69,7 @@ class FreeSpace:
         self.positions: list[np.ndarray] = []
         self.radii: list[float] = []
         self._hash: dict[tuple[int, int], list[int]] = {}
+        self._free_cells: np.ndarray | None = None
 
     @staticmethod
     def _rasterize(poly: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
@@ -112,14 +115,21 @@ class FreeSpace:
 
     def sample_free(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """(n, 2) uniform points on free cells."""
-        cells = np.argwhere(self.clearance > CELL)
+        if self._free_cells is None:   # the clearance never changes: find the free cells once
+            self._free_cells = np.argwhere(self.clearance > CELL)
+        cells = self._free_cells
         pick = cells[rng.integers(0, len(cells), size=n)]
         return self.origin + (pick + rng.uniform(0, 1, size=(n, 2))) * CELL
 
 
 def place_crowd(radii: np.ndarray, free: FreeSpace, goals: list[dict], rng: np.random.Generator,
-                queue_fraction: float = 0.25, cluster_fraction: float = 0.45) -> list[Slot]:
+                queue_fraction: float = 0.25, cluster_fraction: float = 0.45,
+                packed_fraction: float = 0.0) -> list[Slot]:
     """Place one person per entry of ``radii`` (footprint radii, metres).
+
+    ``packed_fraction`` of the people (taken from the cluster share, group ``cluster``)
+    pack the front of a stage (or, without one, a stall): see :func:`_place_packed`.
+    With ``packed_fraction = 0`` the random draws are those of earlier versions.
 
     Raises :class:`PlacementError` if the area cannot hold them.  Every
     returned slot satisfies ``|p_i - p_j| >= r_i + r_j + MARGIN``.
@@ -138,6 +148,11 @@ def place_crowd(radii: np.ndarray, free: FreeSpace, goals: list[dict], rng: np.r
     rest = list(order[n_queue + n_cluster:])
 
     rest += _place_queues(queue_ids, radii, free, goals, rng, slots)
+    n_packed = min(len(cluster_ids), int(round(n * packed_fraction)))
+    if n_packed:
+        packed_ids, cluster_ids = cluster_ids[:n_packed], cluster_ids[n_packed:]
+        cluster_ids = np.concatenate([cluster_ids, _place_packed(packed_ids, radii, free, goals, rng, slots)
+                                      ]).astype(int)
     rest += _place_clusters(cluster_ids, radii, free, goals, rng, slots)
     failed = _place_sparse(rest, radii, free, goals, rng, slots)
     if failed:
@@ -225,6 +240,53 @@ def _place_clusters(ids, radii, free, goals, rng, slots) -> list[int]:
                 slots[pid] = Slot(p, heading + rng.normal(0, 0.35), "cluster")
                 placed = True
                 break
+        if not placed:
+            leftover.append(pid)
+    return leftover
+
+
+def _place_packed(ids, radii, free, goals, rng, slots) -> list[int]:
+    """Fill the ground in front of one stage (else stall) goal front to back, facing it.
+
+    The audience extends from the goal along its ``queue_direction_deg``; candidate spots
+    on a jittered 0.3 m lattice of free ground on that side are tried in order of an
+    elliptical distance (twice as wide as deep) plus noise, each person taking the first
+    spot that fits.  Returns the ids that found no spot (they join the ordinary clusters).
+    """
+    goals_ = [g for g in goals if g.get("kind") == "stage"] or [g for g in goals if g.get("kind") == "stall"]
+    if len(ids) == 0 or not goals_:
+        return list(ids)
+    goal = goals_[int(rng.integers(len(goals_)))]
+    g = np.asarray(goal["position"], dtype=float)
+    ang = np.radians(goal.get("queue_direction_deg", 270.0))
+    away = np.array([np.cos(ang), np.sin(ang)])
+    side = np.array([-away[1], away[0]])
+    cells = np.argwhere(free.clearance[::3, ::3] > CELL) * 3
+    pts = free.origin + (cells + 0.5) * CELL + rng.uniform(-0.12, 0.12, (len(cells), 2))
+    rel = pts - g
+    along, lateral = rel @ away, rel @ side
+    ahead = along > 0.3
+    pts, along, lateral = pts[ahead], along[ahead], lateral[ahead]
+    order = np.argsort(np.hypot(along, 0.5 * lateral) + rng.uniform(0.0, 1.0, len(pts)))
+    pts = pts[order]
+    tried = np.zeros(len(pts), dtype=bool)
+    start, leftover = 0, []
+    for pid in ids:
+        r = radii[pid]
+        placed = False
+        k = start
+        while k < len(pts) and k < start + 4000:
+            if not tried[k]:
+                if free.fits(pts[k], r):
+                    free.add(pts[k], r)
+                    tried[k] = True
+                    slots[pid] = Slot(pts[k].copy(), _facing(pts[k], g) + rng.normal(0, 0.3), "cluster")
+                    placed = True
+                    break
+                tried[k] = True
+            k += 1
+        while start < len(pts) and tried[start]:
+            start += 1
         if not placed:
             leftover.append(pid)
     return leftover

@@ -23,6 +23,7 @@ from synthgen.core.camera import Camera
 from synthgen.core.geometry import LightSpec, MeshPart, color_mesh, concatenate, merge_parts
 from synthgen.core.polygons import points_in_polygon
 from synthgen.core.timeofday import Site, period
+from synthgen.scene.schema import FarField, parse
 from synthgen.scene.weather import Weather
 
 SCENE_VERSION = 1
@@ -211,26 +212,59 @@ class Environment:
         Artificial lights (lamp posts, stalls, stage).
     footprints : list[(K, 2) ndarray]
         Ground polygons that people must not stand in.
+    corners : (C, 5) ndarray
+        Building corners a ``corner`` camera can be mounted on: ``x, y`` (metres), the unit
+        outward diagonal ``dx, dy`` and the building's wall height.
+    walls : list[(K, 2) ndarray]
+        The buildings' footprints (a camera must not look into a wall close by).
     """
 
     parts: list[MeshPart]
     lights: list[LightSpec]
     footprints: list[np.ndarray]
+    corners: np.ndarray = field(default_factory=lambda: np.empty((0, 5)))
+    walls: list[np.ndarray] = field(default_factory=list)
+
+
+#: Prop kinds whose footprint corners carry ``corner`` cameras.
+CORNER_KINDS = ("building",)
 
 
 def build_environment(preset: dict, seed: int) -> Environment:
-    """Ground plus every prop of an expanded preset, deterministic in ``seed``."""
+    """Ground, every prop and the far field of an expanded preset, deterministic in ``seed``.
+
+    The far field (``[far_field]``, :mod:`synthgen.assets.props.farfield`) draws from its own
+    stream (``[seed, 6]``), so adding it changes nothing else.
+    """
     rng = np.random.default_rng([seed, 2])
     parts = build_ground(preset["ground"], rng)
     lights: list[LightSpec] = []
     footprints: list[np.ndarray] = []
+    corners: list[list[float]] = []
+    walls: list[np.ndarray] = []
     for i, spec in enumerate(preset.get("props", [])):
         geometry = props.build_prop(spec, np.random.default_rng([seed, 3, i]),
                                     where=f"preset {preset.get('name')}: props[{i}]")
         parts.extend(geometry.parts)
         lights.extend(geometry.lights)
         footprints.extend(geometry.footprints)
-    return Environment(merge_parts(parts), lights, footprints)
+        if spec.get("kind") in CORNER_KINDS and geometry.footprints:
+            fp = np.asarray(geometry.footprints[0], dtype=float)
+            walls.append(fp)
+            centre = fp.mean(axis=0)
+            wall = float(spec["size"][2]) if "size" in spec else geometry.height - 1.5
+            for corner in fp:
+                out = (corner - centre) / max(float(np.hypot(*(corner - centre))), 1e-9)
+                corners.append([*corner, *out, wall])
+    if preset.get("far_field") is not None:
+        far = parse(FarField, preset["far_field"], f"preset {preset.get('name')}", "far_field")
+        parts.extend(props.build_far_field(
+            preset["ground"].get("size", [160.0, 160.0]), np.random.default_rng([seed, 6]),
+            radius_m=far.radius_m, terrain=far.terrain, hills_m=far.hills_m, tree_lines=far.tree_lines,
+            buildings=far.buildings, town_buildings=far.town_buildings, town_azimuth_deg=far.town_azimuth_deg,
+            town_distance_m=far.town_distance_m, town_height_m=far.town_height_m))
+    return Environment(merge_parts(parts), lights, footprints,
+                       np.asarray(corners, dtype=float).reshape(-1, 5), walls)
 
 
 def build_ground(ground: dict, rng: np.random.Generator, cells: int = 96) -> list[MeshPart]:

@@ -11,12 +11,14 @@ import copy
 import numpy as np
 
 from synthgen.assets import humans, props
-from synthgen.core.camera import Camera, project, sample_cctv_camera, sample_handheld_camera, to_camera
+from synthgen.core.camera import (MOUNTS, Camera, project, sample_cctv_camera, sample_handheld_camera,
+                                  sample_mount_camera, to_camera)
 from synthgen.core.polygons import points_in_polygon, sample_in_polygon
 from synthgen.core.timeofday import Site, sample_hour, sun_position
 from synthgen.scene.crowd import FreeSpace, PlacementError, place_crowd
 from synthgen.scene.motion import simulate
 from synthgen.scene.model import Person, PersonState, Scene, build_environment
+from synthgen.scene.weather import Weather
 
 PLACEMENT_ATTEMPTS = 4
 
@@ -38,7 +40,8 @@ def expand_preset(preset: dict, rng: np.random.Generator) -> dict:
 
 
 def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, float], width: int, height: int,
-                 frames: int = 1, fps: float = 10.0, site: Site = Site(), people: str = "primitive") -> Scene:
+                 frames: int = 1, fps: float = 10.0, site: Site = Site(), people: str = "primitive",
+                 weather: Weather | None = None) -> Scene:
     """Draw one sequence's scene from a preset.
 
     Parameters
@@ -64,6 +67,9 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
         Body model (:mod:`synthgen.assets.bodies`): ``primitive`` or ``anny`` (phenotypes
         from the preset's ``[people]`` age mix, drawn from their own random stream, so the
         primitive crowd's draws are unchanged).
+    weather : Weather, optional
+        The sequence's weather (:func:`synthgen.scene.weather.sample_weather`, drawn by the
+        caller from its own stream); it is only stored: nothing else depends on it.
     """
     rng = np.random.default_rng(seed)
     preset = expand_preset(preset, np.random.default_rng([seed, 1]))
@@ -92,7 +98,8 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
         try:
             slots = place_crowd(radii, free, preset.get("goals", []), rng,
                                 queue_fraction=float(crowd_cfg.get("queue_fraction", 0.25)),
-                                cluster_fraction=float(crowd_cfg.get("cluster_fraction", 0.45)))
+                                cluster_fraction=float(crowd_cfg.get("cluster_fraction", 0.45)),
+                                packed_fraction=float(crowd_cfg.get("packed_fraction", 0.0)))
             break
         except PlacementError:
             if attempt == PLACEMENT_ATTEMPTS - 1:
@@ -109,7 +116,9 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
     props_points = [np.asarray(part.mesh.vertices) for part in environment.parts if part.semantic != "ground"]
     camera = choose_camera(preset["camera"], width, height, np.array([s.position for s in states]).reshape(-1, 2),
                            environment.footprints, rng,
-                           np.concatenate(props_points) if props_points else np.empty((0, 3)))
+                           np.concatenate(props_points) if props_points else np.empty((0, 3)),
+                           corners=environment.corners, extent=tuple(preset["ground"]["size"]),
+                           walls=environment.walls)
     if frames == 1:
         tracks = [states]
     else:
@@ -117,22 +126,29 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
     if footprint is not None:
         _choose_detail(people, tracks, camera)
     return Scene(preset=preset, seed=seed, camera=camera, hour=hour, sun_elevation=elevation,
-                 sun_azimuth=azimuth, site=site, people=people, frames=tracks, fps=fps, environment=environment)
+                 sun_azimuth=azimuth, site=site, people=people, frames=tracks, fps=fps,
+                 weather=weather if weather is not None else Weather(), environment=environment)
 
 
 def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, footprints: list[np.ndarray],
                   rng: np.random.Generator, prop_points: np.ndarray | None = None,
-                  candidates: int = 12) -> Camera:
-    """Sample a CCTV camera that watches the crowd.
+                  candidates: int = 12, corners: np.ndarray | None = None,
+                  extent: tuple[float, float] | None = None, walls: list[np.ndarray] | None = None) -> Camera:
+    """Sample a camera that watches the crowd.
 
-    Candidates aim at a point of the preset's target polygon, or half the
-    time at a person, from the preset's ranges of height, pitch, field of view
-    and azimuth.  The first candidate that sees a reasonable crowd
-    (a fifth of the people, or 25, at a usable size) is taken, so heights, pitches and fields
-    of view keep their full ranges; otherwise the one that sees most.
-    Candidates standing inside a prop's footprint, or with a prop right in
-    front of the lens (a tree crown, a tent roof: ``prop_points`` within 4 m
-    over more than 15% of the view; indoors within 0.8 m), are skipped.
+    The mount (:data:`synthgen.core.camera.MOUNTS`) is drawn first from ``[camera] mounts``
+    (``mast`` alone when the table is absent), so the mix follows the preset's weights.
+    Candidates of that mount then aim at a point of the preset's target polygon, or
+    (half the time) at the crowd: a 2 m cell drawn with probability proportional to the
+    square of its head count, so dense groups are framed most.  The first candidate that
+    sees a good share of the crowd (:func:`_good_enough`) is taken, so heights, pitches and
+    fields of view keep their full ranges; otherwise the one that sees most.  Candidates
+    standing inside a prop's footprint, off the ground, within 0.7 m of a person (``pole``,
+    ``handheld``), or with a prop right in front of the lens (a tree crown, a tent roof:
+    ``prop_points`` within 4 m over more than 15% of the view; indoors within 0.8 m), or
+    looking into a building's wall (``walls``) within 12 m (:func:`_faces_wall`), are skipped.
+    ``corners`` are the building corners of ``corner`` cameras; when no candidate suits the
+    view (no corner qualifies, every one stands in a prop) a fresh ``mast`` camera is taken.
     """
     if ranges.get("mode", "cctv") == "handheld":
         # indoors a candidate is skipped when furniture fills the view within arm's length
@@ -141,26 +157,76 @@ def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, 
             if prop_points is None or _blocked_fraction(camera, prop_points, near=0.8) <= 0.15:
                 break
         return camera
+    mount = "mast"
+    weights = ranges.get("mounts")
+    if weights:
+        p = np.array([float(weights.get(m, 0.0)) for m in MOUNTS])
+        mount = MOUNTS[int(rng.choice(len(MOUNTS), p=p / p.sum()))]
     target_poly = np.asarray(ranges["target"], dtype=float)
+    dense = _dense_cells(people_xy)
+    half = None if extent is None else np.asarray(extent, dtype=float) / 2.0 - 0.5
     best, best_score = None, -1.0
-    for _ in range(candidates):
+    # level mounts and big crowds get more tries: a dense crowd in view is worth the search
+    tries = candidates + (8 if mount != "mast" else 0) + (20 if len(people_xy) >= 500 else 0)
+    for _ in range(tries):
         if len(people_xy) and rng.uniform() < 0.5:
-            target = people_xy[rng.integers(len(people_xy))] + rng.normal(0, 2.0, 2)
+            centres, p = dense
+            target = centres[rng.choice(len(centres), p=p)] + rng.normal(0, 1.0, 2)
         else:
             target = sample_in_polygon(target_poly, 1, rng)[0]
-        camera = sample_cctv_camera(width, height, ranges, target, rng)
+        camera = sample_mount_camera(mount, width, height, ranges, target, rng, corners)
+        if camera is None:
+            continue
+        if half is not None and np.any(np.abs(camera.position[:2]) > half):
+            continue
         if any(points_in_polygon(camera.position[None, :2], fp)[0] for fp in footprints):
+            continue
+        if mount in ("pole", "handheld") and len(people_xy) and \
+                np.min(np.hypot(*(people_xy - camera.position[:2]).T)) < 0.7:
+            continue
+        score = _people_in_view(camera, people_xy)
+        if score <= best_score:
+            continue
+        if walls and _faces_wall(camera, walls):
             continue
         if prop_points is not None and _blocked_fraction(camera, prop_points) > 0.15:
             continue
-        score = _people_in_view(camera, people_xy)
-        if score > best_score:
-            best, best_score = camera, score
-        if score >= min(0.2 * len(people_xy), 25):
+        best, best_score = camera, score
+        if _good_enough(score, len(people_xy)):
             break
-    if best is None:   # every candidate stood in a prop: take a fresh one anyway
+    if best is None:   # every candidate stood in a prop: take a fresh mast camera anyway
         best = sample_cctv_camera(width, height, ranges, sample_in_polygon(target_poly, 1, rng)[0], rng)
     return best
+
+
+def _faces_wall(camera: Camera, walls: list[np.ndarray], reach: float = 12.0) -> bool:
+    """Whether two or more of five horizontal rays across the view (centre, edges and between)
+    run into a building footprint within ``reach`` metres while still below the roof line
+    of the camera's height (an alley, the camera's own wall)."""
+    half = np.radians(camera.hfov_deg) / 2.0 * 0.9
+    yaw = np.radians(camera.yaw_deg)
+    steps = np.arange(0.5, reach, 0.5)
+    blocked = 0
+    for a in yaw + np.linspace(-half, half, 5):
+        pts = camera.position[:2] + steps[:, None] * np.array([np.cos(a), np.sin(a)])
+        if any(points_in_polygon(pts, wall).any() for wall in walls):
+            blocked += 1
+    return blocked >= 2
+
+
+def _good_enough(score: float, people: int) -> bool:
+    """Whether a candidate showing ``score`` people (of ``people``) is taken at once: a third of
+    the crowd, at most 300 (so 1000 people fill a view), and at least 25 or a fifth."""
+    return score >= min(max(min(0.2 * people, 25.0), people / 3.0), 300.0)
+
+
+def _dense_cells(people_xy: np.ndarray, cell: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """Centres of the 2 m cells holding people, and aiming probabilities proportional to count^2."""
+    if len(people_xy) == 0:
+        return np.zeros((1, 2)), np.ones(1)
+    keys, counts = np.unique(np.floor(people_xy / cell).astype(np.int64), axis=0, return_counts=True)
+    p = counts.astype(float) ** 2
+    return (keys + 0.5) * cell, p / p.sum()
 
 
 def _blocked_fraction(camera: Camera, points: np.ndarray, near: float = 4.0, grid: tuple[int, int] = (8, 6)) -> float:
@@ -180,9 +246,14 @@ def _blocked_fraction(camera: Camera, points: np.ndarray, near: float = 4.0, gri
     return len(cells) / float(grid[0] * grid[1])
 
 
-def _people_in_view(camera: Camera, people_xy: np.ndarray) -> float:
-    """How many people the camera shows at a usable size: torso inside the image and a
-    projected body height of at least 8% of the image height (occlusion ignored)."""
+def _people_in_view(camera: Camera, people_xy: np.ndarray, grid: tuple[int, int] = (64, 48)) -> float:
+    """How many people the camera shows at a usable size, people hiding people included.
+
+    A person counts when the torso is in front of the camera and inside the image, the
+    projected body is at least 4% of the image height, and some of the person's box (0.5 m
+    wide, feet to head) is not covered by nearer people's boxes on a coarse image grid.
+    Props are ignored.
+    """
     if len(people_xy) == 0:
         return 0.0
     n = len(people_xy)
@@ -191,10 +262,27 @@ def _people_in_view(camera: Camera, people_xy: np.ndarray) -> float:
     head = feet + [0.0, 0.0, 1.75]
     uv, z = project(np.concatenate([feet, torso, head]), camera.K, camera.world_to_camera)
     uv_feet, uv_torso, uv_head = uv[:n], uv[n:2 * n], uv[2 * n:]
-    inside = (z[n:2 * n] > 0.5) & (uv_torso[:, 0] >= 0) & (uv_torso[:, 0] < camera.width) \
+    zt = z[n:2 * n]
+    inside = (zt > 0.5) & (uv_torso[:, 0] >= 0) & (uv_torso[:, 0] < camera.width) \
         & (uv_torso[:, 1] >= 0) & (uv_torso[:, 1] < camera.height)
-    tall = np.abs(uv_feet[:, 1] - uv_head[:, 1]) >= 0.08 * camera.height
-    return float(np.count_nonzero(inside & tall))
+    tall = np.abs(uv_feet[:, 1] - uv_head[:, 1]) >= 0.04 * camera.height
+    ok = np.nonzero(inside & tall & (z[:n] > 0.05) & (z[2 * n:] > 0.05))[0]
+    if len(ok) == 0:
+        return 0.0
+    gx, gy = grid[0] / camera.width, grid[1] / camera.height
+    half = 0.25 * camera.focal_px / zt[ok] * gx
+    x0 = np.clip(np.floor(uv_torso[ok, 0] * gx - half), 0, grid[0] - 1).astype(int)
+    x1 = np.clip(np.ceil(uv_torso[ok, 0] * gx + half), 1, grid[0]).astype(int)
+    y0 = np.clip(np.floor(uv_head[ok, 1] * gy), 0, grid[1] - 1).astype(int)
+    y1 = np.clip(np.ceil(uv_feet[ok, 1] * gy), 1, grid[1]).astype(int)
+    covered = np.zeros((grid[1], grid[0]), dtype=bool)
+    seen = 0
+    for k in np.argsort(zt[ok]):
+        cells = covered[y0[k]:max(y1[k], y0[k] + 1), x0[k]:max(x1[k], x0[k] + 1)]
+        if not cells.all():
+            seen += 1
+            cells[...] = True
+    return float(seen)
 
 
 def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, preset: dict, free: FreeSpace,

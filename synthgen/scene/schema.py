@@ -68,6 +68,31 @@ class Goal:
 
 
 @dataclass(frozen=True)
+class MountWeights:
+    """Relative weights of the camera mounts (``[camera] mounts``); absent mounts weigh 0.
+
+    ``mast``: today's elevated CCTV (the ``[camera]`` ranges); ``pole``: a low pole looking
+    almost level; ``corner``: on a building's corner; ``handheld``: an eye-level hand camera.
+    """
+
+    mast: float = 0.0
+    pole: float = 0.0
+    corner: float = 0.0
+    handheld: float = 0.0
+
+
+@dataclass(frozen=True)
+class MountRanges:
+    """Ranges of one camera mount (``[camera.pole]``, ``[camera.corner]``, ``[camera.handheld]``);
+    unset ranges take the mount's defaults (:data:`synthgen.core.camera.MOUNT_DEFAULTS`).
+    ``hfov_deg`` and ``roll_deg`` are the ``[camera]`` ones for every mount."""
+
+    height_m: Range | None = None
+    pitch_deg: Range | None = None
+    distance_m: Range | None = None
+
+
+@dataclass(frozen=True)
 class CameraRanges:
     """Ranges the camera is sampled from; unset ranges take the sampler's defaults."""
 
@@ -79,6 +104,26 @@ class CameraRanges:
     hfov_deg: Range | None = None
     roll_deg: Range | None = None
     azimuth_deg: Range | None = None
+    mounts: MountWeights | None = None
+    pole: MountRanges | None = None
+    corner: MountRanges | None = None
+    handheld: MountRanges | None = None
+
+
+@dataclass(frozen=True)
+class FarField:
+    """Cheap far geometry out to ``radius_m`` (``[far_field]``): a terrain ring that continues the
+    ground to hills on the horizon, tree lines, scattered buildings and a town skyline."""
+
+    radius_m: float = 2500.0
+    terrain: str = "grass"
+    hills_m: Range = (15.0, 60.0)
+    tree_lines: int = 40
+    buildings: int = 30
+    town_buildings: int = 80
+    town_azimuth_deg: Range = (60.0, 120.0)
+    town_distance_m: Range = (700.0, 2000.0)
+    town_height_m: Range = (8.0, 70.0)
 
 
 @dataclass(frozen=True)
@@ -88,6 +133,8 @@ class CrowdSettings:
     default: int = 200
     queue_fraction: float = 0.25
     cluster_fraction: float = 0.45
+    packed_fraction: float = 0.0
+    max: int | None = None        # the most people the preset holds: caps --crowd under a --scene mix
 
 
 @dataclass(frozen=True)
@@ -146,12 +193,23 @@ class Preset:
     crowd: CrowdSettings = field(default_factory=CrowdSettings)
     camera_effects: CameraEffectsRanges = field(default_factory=CameraEffectsRanges)
     people: PeopleMix = field(default_factory=PeopleMix)
+    far_field: FarField | None = None
 
 
 _LIMITS = {   # value ranges the code relies on, by key path suffix
     "crowd.default": (0, 5000),
     "crowd.queue_fraction": (0.0, 1.0),
     "crowd.cluster_fraction": (0.0, 1.0),
+    "crowd.packed_fraction": (0.0, 1.0),
+    "crowd.max": (1, 5000),
+    "camera.mounts.mast": (0.0, 1000.0),
+    "camera.mounts.pole": (0.0, 1000.0),
+    "camera.mounts.corner": (0.0, 1000.0),
+    "camera.mounts.handheld": (0.0, 1000.0),
+    "far_field.radius_m": (300.0, 5000.0),
+    "far_field.tree_lines": (0, 500),
+    "far_field.buildings": (0, 500),
+    "far_field.town_buildings": (0, 2000),
     "people.children": (0.0, 1000.0),
     "people.teens": (0.0, 1000.0),
     "people.adults": (0.0, 1000.0),
@@ -179,6 +237,19 @@ _RANGE_LIMITS = {   # bounds of [lo, hi] ranges the code relies on, by key path 
     "camera_effects.h264_qp": (0.0, 51.0),
     "camera_effects.gop_frames": (1.0, 1000.0),
     "camera_effects.shutter_s": (1e-5, 1.0),
+    "far_field.hills_m": (0.0, 300.0),
+    "far_field.town_azimuth_deg": (-360.0, 720.0),
+    "far_field.town_distance_m": (250.0, 5000.0),
+    "far_field.town_height_m": (2.0, 400.0),
+    "pole.height_m": (0.5, 50.0),
+    "corner.height_m": (0.5, 100.0),
+    "handheld.height_m": (0.3, 3.0),
+    "pole.distance_m": (0.5, 500.0),
+    "corner.distance_m": (0.5, 500.0),
+    "handheld.distance_m": (0.5, 500.0),
+    "pole.pitch_deg": (-45.0, 89.0),
+    "corner.pitch_deg": (-45.0, 89.0),
+    "handheld.pitch_deg": (-45.0, 89.0),
 }
 
 

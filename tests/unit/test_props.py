@@ -23,11 +23,12 @@ from synthgen.assets.props import (
 )
 from synthgen.core.geometry import MATERIALS, LightSpec
 from synthgen.core.labels import CLASS_NAMES
+from synthgen.core.materials import GROUND_MATERIALS
 from synthgen.core.polygons import points_in_polygon, polygon_area, polygons_intersect
 from synthgen.errors import UsageError
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
-PRESETS = ("festival_entrance", "plaza")
+PRESETS = ("festival_entrance", "plaza", "street", "station_square")
 
 SPECS = {
     "crowd_barrier": {"kind": "crowd_barrier", "start": [0.0, 0.0], "end": [10.0, 3.0]},
@@ -281,9 +282,9 @@ def test_preset_schema(preset):
     name, cfg, props = preset
     assert cfg["name"] == name and isinstance(cfg["description"], str)
     g = cfg["ground"]
-    assert len(g["size"]) == 2 and g["material"] in ("grass", "asphalt", "paving", "dirt")
+    assert len(g["size"]) == 2 and g["material"] in GROUND_MATERIALS
     for path in g.get("paths", []):
-        assert path["material"] in ("grass", "asphalt", "paving", "dirt") and len(path["polygon"]) >= 3
+        assert path["material"] in GROUND_MATERIALS and len(path["polygon"]) >= 3
     assert cfg["walkable"]
     for w in cfg["walkable"]:
         assert len(w["polygon"]) >= 3 and w["weight"] > 0

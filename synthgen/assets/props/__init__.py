@@ -27,6 +27,7 @@ module             topic
 ``storage``        shelf, cabinet, tv
 ``decor``          floor lamp, rug, plant
 ``scatter``        ``[[scatter]]`` tables
+``farfield``       the far field (``[far_field]``): terrain ring, tree lines, buildings, town skyline
 =================  ===============================================================
 
 Conventions
@@ -59,6 +60,7 @@ from __future__ import annotations
 # importing the topic modules registers their kinds; the order fixes the order of PROP_KINDS
 from . import barriers, festival, street, room, furniture, storage, decor  # noqa: F401
 from .base import PropGeometry
+from .farfield import build_far_field
 from .registry import PropKind, build_prop, kinds, prop_kind, register_prop, validate_prop
 from .scatter import scatter_specs, validate_scatter
 
@@ -68,6 +70,7 @@ __all__ = [
     "INDOOR_KINDS",
     "SEGMENT_KINDS",
     "PropGeometry",
+    "build_far_field",
     "PropKind",
     "build_prop",
     "validate_prop",

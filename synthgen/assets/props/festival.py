@@ -128,10 +128,10 @@ def _build_tent(spec, rng, ctx):
                 a = np.array([sx * (w / 2 + ov), ys[k], eave - 0.06])
                 c = np.array([0.0, ys[k], h])
                 corners = [a, a + [0, ys[k + 1] - ys[k], 0], c + [0, ys[k + 1] - ys[k], 0], c]
-                b.add(slab(corners, t), col(k), "tent", "fabric")
+                b.add(slab(corners, t), col(k), "tent", "canvas")
         for sy in (-1, 1):  # gable triangles
             y = sy * d / 2
-            b.add(slab([(-w / 2, y, eave), (w / 2, y, eave), (0.0, y, h - 0.02)], t), main, "tent", "fabric")
+            b.add(slab([(-w / 2, y, eave), (w / 2, y, eave), (0.0, y, h - 0.02)], t), main, "tent", "canvas")
     else:
         apex = np.array([0.0, 0.0, h])
         cs = [(-w / 2 - ov, -d / 2 - ov), (w / 2 + ov, -d / 2 - ov), (w / 2 + ov, d / 2 + ov), (-w / 2 - ov, d / 2 + ov)]
@@ -140,11 +140,11 @@ def _build_tent(spec, rng, ctx):
             for s in range(2):  # two panels per side for stripes
                 pa = np.array([x0 + (x1 - x0) * s / 2, y0 + (y1 - y0) * s / 2, eave - 0.06])
                 pb = np.array([x0 + (x1 - x0) * (s + 1) / 2, y0 + (y1 - y0) * (s + 1) / 2, eave - 0.06])
-                b.add(slab([pa, pb, apex], t), col(s), "tent", "fabric")
+                b.add(slab([pa, pb, apex], t), col(s), "tent", "canvas")
         # valance all round
         for k in range(4):
             (x0, y0), (x1, y1) = cs[k], cs[(k + 1) % 4]
-            b.add(quad_slab((x0, y0, eave - 0.3), (x1 - x0, y1 - y0, 0), (0, 0, 0.25), t), stripe, "tent", "fabric")
+            b.add(quad_slab((x0, y0, eave - 0.3), (x1 - x0, y1 - y0, 0), (0, 0, 0.25), t), stripe, "tent", "canvas")
     # walls: back and both sides (vertical stripes), open front with valance
     wall_top = eave - 0.02
     def wall(p0, p1):
@@ -154,7 +154,7 @@ def _build_tent(spec, rng, ctx):
         for k in range(n):
             a = p0 + (p1 - p0) * k / n
             e = (p1 - p0) / n
-            b.add(quad_slab((a[0], a[1], 0.0), (e[0], e[1], 0.0), (0, 0, wall_top), t), col(k), "tent", "fabric")
+            b.add(quad_slab((a[0], a[1], 0.0), (e[0], e[1], 0.0), (0, 0, wall_top), t), col(k), "tent", "canvas")
     walls = spec.get("walls", "back" if roof == "pyramid" else "three")
     if walls in ("back", "three"):
         wall((-w / 2, d / 2, 0), (w / 2, d / 2, 0))
@@ -162,7 +162,7 @@ def _build_tent(spec, rng, ctx):
         wall((-w / 2, -d / 2, 0), (-w / 2, d / 2, 0))
         wall((w / 2, d / 2, 0), (w / 2, -d / 2, 0))
     if roof == "gable":
-        b.add(quad_slab((-w / 2, -d / 2 - 0.02, eave - 0.35), (w, 0, 0), (0, 0, 0.35), t), stripe, "tent", "fabric")
+        b.add(quad_slab((-w / 2, -d / 2 - 0.02, eave - 0.35), (w, 0, 0), (0, 0, 0.35), t), stripe, "tent", "canvas")
     # a trestle table with a cloth inside (merch / info tent)
     tw = min(w - 0.6, 2.4)
     if tw > 0.8 and d > 1.6:
@@ -215,7 +215,7 @@ def _build_food_stall(spec, rng, ctx):
         b.add(box((hx1 - hx0, 0.35, 0.05), ((hx0 + hx1) / 2, -d / 2 - 0.17, hz0)), (0.75, 0.75, 0.76), "prop", "metal")
         ang = math.radians(18)
         flap = 1.1
-        b.add(quad_slab((hx0 - 0.1, -d / 2, hz1 + 0.05), (hx1 - hx0 + 0.2, 0, 0), (0, -flap * math.cos(ang), flap * math.sin(ang)), 0.02), canopy_rgb, "tent", "fabric")
+        b.add(quad_slab((hx0 - 0.1, -d / 2, hz1 + 0.05), (hx1 - hx0 + 0.2, 0, 0), (0, -flap * math.cos(ang), flap * math.sin(ang)), 0.02), canopy_rgb, "tent", "canvas")
         sign_w, sign_z = (hx1 - hx0), h
         light_pos = np.array([(hx0 + hx1) / 2, -d / 2 - 0.5, hz1 - 0.05])
         light_size = hx1 - hx0
@@ -242,8 +242,8 @@ def _build_food_stall(spec, rng, ctx):
         yb, yf = d / 2 + 0.1, -d / 2 - 0.7
         for k in range(n):
             c = canopy_rgb if k % 2 == 0 else (0.95, 0.94, 0.9)
-            b.add(slab([(xs[k], yf, eave - 0.25), (xs[k + 1], yf, eave - 0.25), (xs[k + 1], yb, h), (xs[k], yb, h)], 0.015), c, "tent", "fabric")
-            b.add(quad_slab((xs[k], yf, eave - 0.5), (xs[k + 1] - xs[k], 0, 0), (0, 0, 0.25), 0.012), c, "tent", "fabric")
+            b.add(slab([(xs[k], yf, eave - 0.25), (xs[k + 1], yf, eave - 0.25), (xs[k + 1], yb, h), (xs[k], yb, h)], 0.015), c, "tent", "canvas")
+            b.add(quad_slab((xs[k], yf, eave - 0.5), (xs[k + 1] - xs[k], 0, 0), (0, 0, 0.25), 0.012), c, "tent", "canvas")
         # sign board above the canopy front
         b.add(box((w * 0.8, 0.08, 0.5), (0, -d / 2 + 0.1, h + 0.2)), DARK_METAL, "prop", "matte")
         b.add(quad_slab((-w * 0.38, -d / 2 + 0.055, h - 0.02), (w * 0.76, 0, 0), (0, 0, 0.42), 0.01), sign_rgb, "prop", "emissive")
@@ -274,7 +274,7 @@ def _build_stage(spec, rng, ctx):
     black = (0.07, 0.07, 0.08)
     # deck with skirt, and a darker floor plate
     b.add(box((w, d, deck), (0, 0, deck / 2)), (0.10, 0.10, 0.11), "stage", "fabric")
-    b.add(box((w - 0.1, d - 0.1, 0.04), (0, 0, deck + 0.02)), (0.22, 0.20, 0.18), "stage", "matte")
+    b.add(box((w - 0.1, d - 0.1, 0.04), (0, 0, deck + 0.02)), (0.22, 0.20, 0.18), "stage", "wood")
     # stairs at the back right
     for k in range(int(deck / 0.2)):
         zt = (k + 1) * 0.2

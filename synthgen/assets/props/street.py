@@ -15,8 +15,9 @@ import trimesh
 from synthgen.core.geometry import LightSpec, color_mesh, concatenate
 
 from .base import (BANNERS, DARK_METAL, GREENS, WARM_LIGHT, WOOD, MeshBuilder, box, lathe, make_mesh, noise_dirs,
-                   quad_slab, rect, shade, tube, vertex_colored)
-from .params import Choice, Color, Integer, Number, Vector, get_choice, get_color, get_num, get_vec, pick
+                   quad_slab, rect, shade, slab, tube, vertex_colored)
+from .params import (Choice, Color, Flag, Integer, Number, Vector, get_bool, get_choice, get_color, get_num,
+                     get_vec, pick)
 from .registry import register_prop
 
 # palettes (sRGB 0-1)
@@ -131,15 +132,25 @@ def _build_tree(spec, rng, ctx):
 @register_prop("building", placement="point", scatter_spacing=20.0, params={
     "size": Vector(3, 2.0, 300.0, doc="[width, depth, height], metres (default: random)"),
     "color": Color(doc="wall colour"),
+    "shops": Flag(doc="ground-floor shop fronts with a fascia, an awning and lit blade signs on the front "
+                      "(-y) face (default: random shop band, 60%, no awning or signs)"),
 })
 def _build_building(spec, rng, ctx):
-    """Flat-roofed block with windows on every face, a parapet, rooftop plant and maybe a shop front."""
+    """Flat-roofed block with windows on every face, a parapet, rooftop plant and maybe a shop front.
+
+    With ``shops = true`` the front face gets shop windows, a fascia, a striped awning
+    (``tent``/``canvas``) and lit blade signs (``prop``/``emissive``); the other draws stay
+    as without it, so only the shop front changes."""
     w, d, h = get_vec(spec, "size", (float(rng.uniform(12, 25)), float(rng.uniform(10, 16)), float(rng.uniform(8, 20))))
     wall_rgb = get_color(spec, "color", pick(rng, _WALLS))
     glass = np.array((0.18, 0.23, 0.28)) * rng.uniform(0.8, 1.2)
     frame_rgb = shade(wall_rgb, 0.7)
+    # the wall surface (the windows are modelled, so never "facade", whose texture draws its own):
+    # brick for the red-brown palette colours, concrete for the rest
+    r, g, bl = wall_rgb
+    wall_material = "brick" if r - bl > 0.2 and r < 0.75 else "concrete"
     b = MeshBuilder()
-    b.add(box((w, d, h), (0, 0, h / 2)), wall_rgb, "building", "matte")
+    b.add(box((w, d, h), (0, 0, h / 2)), wall_rgb, "building", wall_material)
     b.add(box((w - 0.6, d - 0.6, 0.06), (0, 0, h + 0.03)), (0.30, 0.30, 0.31), "building", "matte")
     # parapet
     for sx in (-1, 1):
@@ -153,6 +164,9 @@ def _build_building(spec, rng, ctx):
     floor_h = 3.2
     floors = max(1, int((h - 0.5) // floor_h))
     shop = bool(rng.random() < 0.6) and floors >= 2
+    shops = get_bool(spec, "shops", False)
+    if shops:
+        shop = floors >= 1
     win_w, win_h = float(rng.uniform(1.1, 1.6)), float(rng.uniform(1.3, 1.8))
     pitch = win_w + float(rng.uniform(0.9, 1.6))
     lit = []
@@ -170,19 +184,42 @@ def _build_building(spec, rng, ctx):
             if f == 0 and shop:
                 # shop-front band
                 p = origin + along * 0.6 + [0, 0, 0.3]
-                b.add(quad_slab(p, along * (length - 1.2), [0, 0, 2.6], 0.05), glass * 0.8, "building", "glossy")
+                b.add(quad_slab(p, along * (length - 1.2), [0, 0, 2.6], 0.05), glass * 0.8, "building", "glass")
                 b.add(quad_slab(p + [0, 0, 2.7] + normal * 0.05, along * (length - 1.2), [0, 0, 0.5], 0.06), pick(rng, BANNERS), "building", "matte")
                 continue
             z0 = f * floor_h + 0.9
             for c in range(ncol):
                 p = origin + along * (margin + c * pitch) + [0, 0, z0]
                 g = glass * (1.6 if rng.random() < 0.12 else 1.0)
-                b.add(quad_slab(p, along * win_w, [0, 0, win_h], 0.05), np.clip(g, 0, 1), "building", "glossy")
+                b.add(quad_slab(p, along * win_w, [0, 0, win_h], 0.05), np.clip(g, 0, 1), "building", "glass")
                 b.add(quad_slab(p - [0, 0, 0.1] + normal * 0.03, along * win_w, [0, 0, 0.08], 0.08), frame_rgb, "building", "matte")
         if not shop:
             p = origin + along * (length / 2 - 0.8)
             b.add(quad_slab(p, along * 1.6, [0, 0, 2.3], 0.05), (0.25, 0.2, 0.16), "building", "matte")
+    if shops:
+        _shop_fronts(b, w, d, rng)
     return b, lit, [rect(-w / 2 - 0.05, -d / 2 - 0.05, w / 2 + 0.05, d / 2 + 0.05)]
+
+
+def _shop_fronts(b: MeshBuilder, w: float, d: float, rng) -> None:
+    """Awnings over the shop windows of the front (-y) face and a lit blade sign per shop (own stream)."""
+    srng = np.random.default_rng(rng.integers(1 << 31))
+    shops = max(1, int(w // float(srng.uniform(6.0, 10.0))))
+    width = (w - 1.2) / shops
+    for k in range(shops):
+        x0 = -w / 2 + 0.6 + k * width
+        colour = pick(srng, BANNERS)
+        depth = float(srng.uniform(1.0, 1.6))
+        # a sloping awning from the fascia out over the pavement
+        b.add(slab([(x0 + 0.15, -d / 2 - 0.05, 2.95), (x0 + width - 0.15, -d / 2 - 0.05, 2.95),
+                    (x0 + width - 0.15, -d / 2 - depth, 2.55), (x0 + 0.15, -d / 2 - depth, 2.55)], 0.02),
+              colour, "tent", "canvas")
+        b.add(quad_slab((x0 + 0.15, -d / 2 - depth - 0.01, 2.3), (width - 0.3, 0, 0), (0, 0, 0.25), 0.01),
+              shade(colour, 0.8), "tent", "canvas")
+        # a blade sign at first-floor height, at the shop's edge
+        b.add(box((0.08, 0.9, 0.6), (x0 + 0.3, -d / 2 - 0.55, 3.6)), pick(srng, BANNERS), "prop", "emissive")
+        b.add(tube((x0 + 0.3, -d / 2, 3.95), (x0 + 0.3, -d / 2 - 1.0, 3.95), 0.02, sides=4), DARK_METAL,
+              "prop", "metal")
 
 
 @register_prop("bin", placement="point", params={
