@@ -14,6 +14,13 @@ Each frame is rendered twice:
    Blender renders them while the GPU renders RGB
    (:mod:`synthgen.backends.truth_process`).
 
+Surfaces are procedural materials (:mod:`synthgen.backends.cycles_materials`: every
+surface material name, randomised per sequence from the scene seed; colour from the
+vertex colours).  The sequence's weather changes only the RGB: clouds and overcast light
+in the world and the sun, wet surfaces and puddles in the shaders, and fog and rain
+streaks added to the finished image with the depth of the same render
+(:mod:`synthgen.backends.weather_post`); the ground-truth pass sees geometry only.
+
 The scene is built once per sequence; people are animated by rewriting their
 vertex positions (their topology never changes), and Cycles keeps its scene
 between renders (persistent data), so a frame re-syncs only the people.
@@ -37,23 +44,13 @@ except ImportError as exc:  # pragma: no cover - exercised only without bpy
 from synthgen.core.console import native_output_silenced
 from synthgen.core.labels import CLASS_IDS
 from synthgen.backends import BackendError, RenderResult, RenderSettings
+from synthgen.backends.cycles_materials import MaterialLibrary, build_sky, overcast, surface_look
 from synthgen.backends.devices import Device, DeviceChoice, devices_from_cycles, select_device
+from synthgen.backends.weather_post import SKY_DEPTH, apply_weather, frame_key, needs_weather
+from synthgen.scene.weather import Weather
 
 #: Background depth Cycles writes where a ray hits nothing.
 _CYCLES_NO_HIT = 1e9
-
-# Principled BSDF parameters per material name (colour always comes from vertex colours).
-_MATERIAL_PARAMS = {
-    "matte": {"Roughness": 0.8},
-    "glossy": {"Roughness": 0.25},
-    "metal": {"Roughness": 0.35, "Metallic": 0.85},
-    "fabric": {"Roughness": 0.92},
-    "skin": {"Roughness": 0.5},
-    "foliage": {"Roughness": 0.75},
-    "emissive": {"Roughness": 0.5},
-    "ground": {"Roughness": 0.95},
-}
-
 
 _quiet = native_output_silenced   # Blender prints "Saved: ..." and device probes from C
 
@@ -161,6 +158,8 @@ class CyclesBackend:
 
     #: Whether :meth:`render` makes the labels with Cycles (``cycles+raster`` rasterises them).
     cycles_ground_truth = True
+    #: Private switch: False builds every surface as its plain generic material (benchmarks).
+    _textured = True
 
     def __init__(self, settings: RenderSettings) -> None:
         self.settings = settings
@@ -171,6 +170,8 @@ class CyclesBackend:
         self._indoor = False
         self._index_instance = np.zeros(1, dtype=np.uint16)
         self._index_semantic = np.zeros(1, dtype=np.uint8)
+        self._weather = Weather()
+        self._frame_key = 0
 
     # ------------------------------------------------------------------ build
 
@@ -184,13 +185,19 @@ class CyclesBackend:
         # indoor presets are lit by their own lamps: exposure and emission ignore the hour
         self._indoor = bool(scene.preset.get("indoor", False))
         period = "day" if self._indoor else scene.period
-        self._materials = {name: self._material(name, period) for name in _MATERIAL_PARAMS}
+        weather = getattr(scene, "weather", None) or Weather()
+        self._weather = Weather("clear", cloud_cover=0.0) if self._indoor else weather
+        self._scene_seed = int(scene.seed)
+        self._sun_elevation = float(scene.sun_elevation)
+        self._K = np.asarray(scene.camera.K, dtype=float)
+        self._frame_key = 0
+        self._materials = MaterialLibrary(scene.seed, period, self._weather, textured=self._textured)
         instance, semantic = [0], [CLASS_IDS["sky"]]
         for k, part in enumerate(environment.parts):
             mesh = bpy.data.meshes.new(f"static{k}")
             _set_mesh(mesh, np.asarray(part.mesh.vertices), np.asarray(part.mesh.faces))
             _set_colors(mesh, np.asarray(part.mesh.visual.vertex_colors))
-            mesh.materials.append(self._materials.get(part.material, self._materials["matte"]))
+            mesh.materials.append(self._materials.get(surface_look(part.semantic, part.material)))
             obj = bpy.data.objects.new(f"static{k}_{part.semantic}", mesh)
             obj.pass_index = len(instance)
             s.collection.objects.link(obj)
@@ -201,7 +208,7 @@ class CyclesBackend:
             _set_mesh(mesh, person.vertices, person.faces)
             _set_colors(mesh, person.colors)
             for name in person.materials:
-                mesh.materials.append(self._materials.get(name, self._materials["matte"]))
+                mesh.materials.append(self._materials.get(name, static=False))
             mesh.polygons.foreach_set("material_index", person.face_materials.astype(np.int32))
             mesh.shade_smooth()
             obj = bpy.data.objects.new(f"person{person.id}", mesh)
@@ -250,49 +257,6 @@ class CyclesBackend:
         layer.use_pass_z = True
         layer.use_pass_object_index = True
 
-    def _material(self, name: str, period: str):
-        mat = bpy.data.materials.new(name)
-        # Blender 5 materials and worlds always have a node tree (use_nodes is deprecated)
-        nodes, links = mat.node_tree.nodes, mat.node_tree.links
-        bsdf = nodes.get("Principled BSDF")
-        color = nodes.new("ShaderNodeVertexColor")
-        color.layer_name = "Col"
-        base = color.outputs["Color"]
-        if name in ("ground", "foliage"):
-            # break up flat vertex colours with fine procedural noise
-            coords = nodes.new("ShaderNodeTexCoord")   # object space = metres for static parts
-            noise = nodes.new("ShaderNodeTexNoise")
-            links.new(coords.outputs["Object"], noise.inputs["Vector"])
-            noise.inputs["Scale"].default_value = 0.12 if name == "ground" else 0.8   # patches of metres
-            noise.inputs["Detail"].default_value = 3.0   # each octave costs; 3 looks the same at CCTV scale
-            noise.inputs["Roughness"].default_value = 0.6
-            ramp = nodes.new("ShaderNodeMapRange")
-            ramp.inputs["To Min"].default_value = 0.55
-            ramp.inputs["To Max"].default_value = 1.3
-            links.new(noise.outputs["Fac"], ramp.inputs["Value"])
-            mix = nodes.new("ShaderNodeMix")
-            mix.data_type = "RGBA"
-            mix.blend_type = "MULTIPLY"
-            mix.inputs["Factor"].default_value = 1.0
-            links.new(base, mix.inputs[6])
-            links.new(ramp.outputs["Result"], mix.inputs[7])
-            base = mix.outputs[2]
-            bump = nodes.new("ShaderNodeBump")
-            bump.inputs["Strength"].default_value = 0.3
-            fine = nodes.new("ShaderNodeTexNoise")
-            links.new(coords.outputs["Object"], fine.inputs["Vector"])
-            fine.inputs["Scale"].default_value = 6.0
-            fine.inputs["Detail"].default_value = 1.0
-            links.new(fine.outputs["Fac"], bump.inputs["Height"])
-            links.new(bump.outputs["Normal"], bsdf.inputs["Normal"])
-        links.new(base, bsdf.inputs["Base Color"])
-        for key, value in _MATERIAL_PARAMS[name].items():
-            bsdf.inputs[key].default_value = value
-        if name == "emissive":
-            links.new(color.outputs["Color"], bsdf.inputs["Emission Color"])
-            bsdf.inputs["Emission Strength"].default_value = 6.0 if period != "day" else 1.5
-        return mat
-
     def _camera(self, s, camera) -> None:
         data = bpy.data.cameras.new("cctv")
         data.sensor_fit = "HORIZONTAL"
@@ -309,37 +273,17 @@ class CyclesBackend:
     def _world(self, s, scene) -> None:
         world = bpy.data.worlds.new("sky")
         s.world = world
-        # (node tree present by default in Blender 5)
-        nodes, links = world.node_tree.nodes, world.node_tree.links
-        background = nodes.get("Background")
         elevation = scene.sun_elevation
-        sky = nodes.new("ShaderNodeTexSky")
-        sky.sky_type = "MULTIPLE_SCATTERING"
-        sky.sun_disc = False  # the sun lamp below lights the scene; a disc only adds noise
-        sky.sun_elevation = np.radians(max(elevation, -10.0))
-        # Blender's sky puts the sun at bearing (pi - rotation); ours is a compass bearing
-        sky.sun_rotation = np.pi - np.radians(scene.sun_azimuth)
-        night = nodes.new("ShaderNodeBackground")
-        night.inputs["Color"].default_value = (0.004, 0.006, 0.014, 1.0)   # moonlit / light-polluted sky
-        night.inputs["Strength"].default_value = 1.0
-        add = nodes.new("ShaderNodeAddShader")
-        sky_bg = nodes.new("ShaderNodeBackground")
-        # the physical sky is far brighter than the 0..1 display range; scale it to sit with the
-        # sun lamp, and fade it out through nautical twilight (sun -4..-10 deg)
-        sky_bg.inputs["Strength"].default_value = 0.12 * float(np.clip((elevation + 10.0) / 6.0, 0.0, 1.0))
-        links.new(sky.outputs["Color"], sky_bg.inputs["Color"])
-        links.new(sky_bg.outputs["Background"], add.inputs[0])
-        links.new(night.outputs["Background"], add.inputs[1])
-        out = nodes.get("World Output")
-        links.new(add.outputs["Shader"], out.inputs["Surface"])
-        nodes.remove(background)
+        weather = self._weather
+        build_sky(world, scene, weather, scene.seed)
+        soft = overcast(weather)   # a closed cloud deck: the sun is weak and its shadows vanish
         if elevation > -1.0:
             from synthgen.core.timeofday import sun_direction_world
 
             sun = bpy.data.lights.new("sun", "SUN")
             # irradiance fades in through low elevations (atmospheric extinction)
-            sun.energy = 4.0 * float(np.clip(np.sin(np.radians(elevation + 1.0)) * 2.5, 0.0, 1.0))
-            sun.angle = np.radians(0.53)
+            sun.energy = 4.0 * float(np.clip(np.sin(np.radians(elevation + 1.0)) * 2.5, 0.0, 1.0)) * (1.0 - 0.8 * soft)
+            sun.angle = np.radians(0.53 + 60.0 * soft)
             warm = float(np.clip(1.0 - elevation / 25.0, 0.0, 1.0))
             sun.color = (1.0, 1.0 - 0.25 * warm, 1.0 - 0.55 * warm)
             obj = bpy.data.objects.new("sun", sun)
@@ -348,6 +292,7 @@ class CyclesBackend:
             s.collection.objects.link(obj)
         # exposure: twilight and night are darker scenes; CCTV auto-exposure brightens them
         s.view_settings.exposure = float(np.interp(elevation, [-12.0, -4.0, 2.0, 10.0], [1.6, 2.0, 0.8, -0.3]))
+        s.view_settings.exposure += 0.5 * soft   # auto-exposure opens up under a grey sky
         if self._indoor:
             s.view_settings.exposure = 0.0
         s.view_settings.look = "AgX - Medium High Contrast"
@@ -389,6 +334,8 @@ class CyclesBackend:
 
     def pose(self, people) -> None:
         """Move the people to this frame's geometry (rewrites vertex positions only)."""
+        if needs_weather(self._weather):   # rain streaks are drawn per frame, keyed by the people's pose
+            self._frame_key = frame_key(person.vertices for person in people)
         for person in people:
             mesh = self._person_meshes[person.id]
             mesh.vertices.foreach_set("co", np.ascontiguousarray(person.vertices, dtype=np.float32).ravel())
@@ -444,7 +391,27 @@ class CyclesBackend:
         s.render.filepath = os.path.join(self.tmp, "rgb.png")
         bpy.ops.render.render(write_still=True)
         image = cv2.imread(s.render.filepath, cv2.IMREAD_COLOR)
-        return np.ascontiguousarray(image[..., ::-1])
+        rgb = np.ascontiguousarray(image[..., ::-1])
+        if needs_weather(self._weather):
+            # fog and rain on the image, with the depth of this same render (the labels never see it)
+            rgb = apply_weather(rgb, self._rgb_depth(s), self._K, self._weather, self._sun_elevation,
+                                self._scene_seed, self._frame_key)
+        return rgb
+
+    def _rgb_depth(self, s) -> np.ndarray:
+        """Planar depth of the last RGB render (its Z pass; >= 1e9 where nothing was hit)."""
+        import OpenEXR
+
+        settings = s.render.image_settings
+        settings.media_type = "MULTI_LAYER_IMAGE"
+        settings.color_depth = "32"
+        settings.exr_codec = "NONE"
+        path = os.path.join(self.tmp, "rgb_depth.exr")
+        bpy.data.images["Render Result"].save_render(path, scene=s)
+        with OpenEXR.File(path) as f:
+            channels = {name: ch.pixels for part in f.parts for name, ch in part.channels.items()}
+        depth = np.array(channels[f"{s.view_layers[0].name}.Depth.Z"], dtype=np.float32)
+        return np.where(depth > 0, depth, SKY_DEPTH * 10).astype(np.float32)
 
     @staticmethod
     def _ground_truth_settings(s) -> None:

@@ -78,6 +78,8 @@ except Exception as exc:  # pragma: no cover - exercised only without pyrender /
 
 from synthgen.core.labels import CLASS_IDS  # noqa: E402
 from synthgen.backends import RenderResult, RenderSettings  # noqa: E402
+from synthgen.backends.weather_post import apply_weather, frame_key, needs_weather  # noqa: E402
+from synthgen.scene.weather import Weather  # noqa: E402
 
 #: Near clipping distance in metres (the Cycles camera's ``clip_start``).
 NEAR = 0.05
@@ -462,6 +464,8 @@ class RasterBackend:
         self._view = np.ascontiguousarray(cam.world_to_camera.T, dtype=np.float32)   # column-major for GL
         self._projection = np.ascontiguousarray(projection.T, dtype=np.float32)
         self._uniforms = _lighting(scene)
+        self._weather = getattr(scene, "weather", None) or Weather()
+        self._air = (np.asarray(cam.K, dtype=float), float(scene.sun_elevation), int(scene.seed))
 
         # static: every part in one mesh; triangles entirely outside the (fixed) view are dropped
         positions, colors, labels, faces, closed, offset = [], [], [], [], [], 0
@@ -558,7 +562,13 @@ class RasterBackend:
                     raise ValueError(f"person {person.id}: {len(person.vertices)} vertices, built with {n}")
                 self._positions[offset:offset + n] = person.vertices
             self._people.update_positions(self._positions)
-        return self._draw()
+        result = self._draw()
+        if self.with_rgb and needs_weather(self._weather):
+            # the same fog and rain streaks as the Cycles image (weather_post), on the RGB only
+            K, elevation, seed = self._air
+            key = frame_key(person.vertices for person in people) if people else 0
+            result.rgb = apply_weather(result.rgb, result.depth, K, self._weather, elevation, seed, key)
+        return result
 
     def _draw(self) -> RenderResult:
         w, h = self.settings.width, self.settings.height

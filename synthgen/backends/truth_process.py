@@ -22,6 +22,7 @@ import sys
 from dataclasses import replace
 
 from synthgen.backends import BackendError, RenderSettings, get_backend
+from synthgen.scene.weather import Weather
 
 
 def drop_blender_script_paths() -> None:
@@ -95,7 +96,13 @@ class GroundTruthProcess:
         return value
 
     def build(self, scene, environment, people) -> None:
-        """Build the same scene in the child (people: frame 0's geometry)."""
+        """Build the same scene in the child (people: frame 0's geometry).
+
+        The child renders labels only, so it gets the scene without its weather: no weather
+        state can reach a label pass (and its build skips the wet shading).
+        """
+        if getattr(scene, "weather", None) is not None:
+            scene = replace(scene, weather=Weather())
         self._conn.send(("build", scene, environment, people))
         self._reply()
 

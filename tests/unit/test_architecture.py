@@ -113,7 +113,7 @@ def test_only_the_backends_import_bpy_and_pyrender():
         roots |= {n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module
                   and not n.level}
         if "bpy" in roots or "mathutils" in roots:
-            assert name == "synthgen.backends.cycles", name
+            assert name in ("synthgen.backends.cycles", "synthgen.backends.cycles_materials"), name
         if "pyrender" in roots or "OpenGL" in roots:
             assert name == "synthgen.backends.raster", name
         if "torch" in roots:
