@@ -153,10 +153,6 @@ class RenderConfig:
             raise UsageError(f"--camera {self.camera!r}: must be one of {', '.join(CAMERAS)}")
         check_site(self.site)
         check_body_model(self.people)
-        if self.people == "anny":
-            from synthgen.assets.bodies.anny_model import check_cache
-
-            check_cache()
         if self.backend not in BACKENDS:
             raise UsageError(f"--backend {self.backend!r}: unknown backend (known: {', '.join(BACKENDS)})")
         scene_mix(self.scene)
@@ -178,8 +174,8 @@ class RenderConfig:
         d["samples"] = self.rgb_quality().samples   # what the quality resolved to
         if d.get("camera") == "clean":
             d.pop("camera")   # clean datasets keep the dataset.json they always had
-        if d.get("people") == DEFAULT_BODY_MODEL:
-            d.pop("people")   # and so do primitive-people datasets
+        if d.get("people") == "primitive":
+            d.pop("people")   # and so do primitive-people datasets (the default before anny)
         if d.get("weather") == "clear":
             d.pop("weather")   # and clear-weather ones
         return d

@@ -150,6 +150,10 @@ def render_dataset(config: RenderConfig, progress: bool = True,
         resolved["scene_weights"] = dict(weights)
     header = fmt.dataset_header(resolved, config.roi_max_depth)
     done = prepare_output(config, header)
+    if config.people == "anny":   # after every flag and preset check: a bad input is named before a missing install
+        from synthgen.assets.bodies.anny_model import check_cache
+
+        check_cache()
     get_backend(config.backend)
     job = RenderJob(Path(config.out), config, preset, crowd, config.hour_range(), frozenset(done),
                     presets if weights else None, weights)

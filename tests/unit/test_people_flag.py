@@ -18,9 +18,9 @@ def test_unknown_body_model_is_a_one_line_usage_error(tmp_path):
     assert r.stderr.strip().count("\n") == 0 and "--people 'nope'" in r.stderr
 
 
-def test_primitive_is_the_default_and_is_not_recorded(tmp_path):
-    config = RenderConfig(out=str(tmp_path / "o"))
-    assert config.people == "primitive"
+def test_anny_is_the_default_and_primitive_is_not_recorded(tmp_path):
+    assert RenderConfig(out=str(tmp_path / "o")).people == "anny"
+    config = RenderConfig(out=str(tmp_path / "o"), people="primitive")
     config.validate()
     assert "people" not in config.to_dict()
     with pytest.raises(UsageError, match="--people"):

@@ -246,7 +246,8 @@ def test_weather_config_validation_and_record():
 
 def _job(weather: str, scene: str = "festival_entrance", crowd: int = 25) -> RenderJob:
     presets, weights = load_scene(scene)
-    config = RenderConfig(scene=scene, weather=weather, seed=9, crowd=crowd, resolution=(64, 48))
+    # primitive people: unit tests need no anny install (the weather draw is the same for any body model)
+    config = RenderConfig(scene=scene, weather=weather, seed=9, crowd=crowd, resolution=(64, 48), people="primitive")
     return RenderJob(Path("/nonexistent"), config, next(iter(presets.values())), crowd, (12.0, 12.0), frozenset(),
                      presets if weights else None, weights)
 

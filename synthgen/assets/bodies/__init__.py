@@ -22,7 +22,8 @@ BODY_MODELS: dict[str, str | None] = {
     "primitive": None,
     "anny": "synthgen.assets.bodies.anny_model",
 }
-DEFAULT_BODY_MODEL = "primitive"
+#: ``--people`` default: skinned MakeHuman bodies (issue 12); ``primitive`` stays for speed and old datasets.
+DEFAULT_BODY_MODEL = "anny"
 #: Default age mix of anny crowds (relative weights; a preset's ``[people]`` table overrides groups).
 DEFAULT_MIX: dict[str, float] = {"children": 0.1, "teens": 0.1, "adults": 0.65, "elderly": 0.15}
 
