@@ -89,7 +89,12 @@ class Backend(Protocol):
         list of :class:`synthgen.scene.model.PersonGeometry`."""
 
     def render(self, people) -> RenderResult:
-        """Move the people to this frame's geometry (same topology) and render."""
+        """Move the people to this frame's geometry (same topology) and render.
+
+        A backend with ``renders_motion_blur = True`` (Cycles) also has
+        ``set_motion_blur(shutter_s, fps)`` and takes ``render(people, velocities=...)``:
+        the RGB is blurred over the shutter around the frame instant, the labels never are.
+        """
 
     def close(self) -> None:
         """Free everything the backend holds."""

@@ -24,6 +24,16 @@ streaks added to the finished image with the depth of the same render
 The scene is built once per sequence; people are animated by rewriting their
 vertex positions (their topology never changes), and Cycles keeps its scene
 between renders (persistent data), so a frame re-syncs only the people.
+
+Motion blur (``--camera cctv``, :meth:`CyclesBackend.set_motion_blur`): the RGB render
+integrates over the exposure, centred on the frame instant.  Each person mesh carries a
+``velocity`` point attribute (world metres per second, one vector per vertex, set with the
+frame's vertices), from which Cycles makes the vertex positions at the shutter's open and
+close (``P -/+ velocity * shutter / 2``: deformation blur, limbs included); the scene's
+``render.fps`` and ``render.motion_blur_shutter`` (in frames, ``shutter_s * fps``) set the
+exposure.  The ground-truth pass is rendered with motion blur off after the people are
+re-synced without motion, so its rays see the static frame-instant geometry only: labels are
+the same bytes as without blur.
 """
 
 from __future__ import annotations
@@ -172,12 +182,15 @@ class CyclesBackend:
         self._index_semantic = np.zeros(1, dtype=np.uint8)
         self._weather = Weather()
         self._frame_key = 0
+        self._shutter_s: float | None = None   # motion blur of the RGB (set_motion_blur), None = sharp
 
     # ------------------------------------------------------------------ build
 
     def build(self, scene, environment, people) -> None:
-        """Build the Blender scene for one sequence (clears any previous one)."""
+        """Build the Blender scene for one sequence (clears any previous one; no motion blur until
+        :meth:`set_motion_blur`)."""
         self._person_meshes.clear()
+        self._shutter_s = None
         _reset_blender()
         s = bpy.context.scene
         with _quiet():   # selecting Cycles probes for GPU libraries and prints about it
@@ -330,20 +343,53 @@ class CyclesBackend:
         obj.rotation_euler = mathutils.Vector(direction.tolist()).to_track_quat("-Z", "Y").to_euler()
         s.collection.objects.link(obj)
 
+    # ------------------------------------------------------------------ motion blur
+
+    #: Whether :meth:`render` takes per-vertex velocities and blurs the RGB over a shutter.
+    renders_motion_blur = True
+
+    def set_motion_blur(self, shutter_s: float | None, fps: float) -> None:
+        """Blur the RGB of this sequence's renders over an exposure of ``shutter_s`` seconds
+        centred on each frame instant (None or 0: sharp), for people moving with the velocities
+        given to :meth:`render`; the labels are never blurred.  Call after :meth:`build`."""
+        s = bpy.context.scene
+        if not shutter_s or shutter_s <= 0:
+            self._shutter_s = None
+            s.render.use_motion_blur = False
+            return
+        self._shutter_s = float(shutter_s)
+        # Cycles scales the velocity attribute by the shutter in frames over the scene's fps
+        whole = max(1, int(round(fps)))
+        s.render.fps = whole
+        s.render.fps_base = whole / float(fps)
+        s.render.motion_blur_shutter = self._shutter_s * float(fps)
+        s.render.motion_blur_position = "CENTER"
+        s.cycles.rolling_shutter_type = "NONE"
+        for mesh in self._person_meshes.values():
+            if "velocity" not in mesh.attributes:
+                mesh.attributes.new("velocity", "FLOAT_VECTOR", "POINT")
+
     # ------------------------------------------------------------------ render
 
-    def pose(self, people) -> None:
-        """Move the people to this frame's geometry (rewrites vertex positions only)."""
+    def pose(self, people, velocities=None) -> None:
+        """Move the people to this frame's geometry (rewrites vertex positions only) and, under
+        motion blur, their vertex velocities (m/s, one (V, 3) array per person; None = still)."""
         if needs_weather(self._weather):   # rain streaks are drawn per frame, keyed by the people's pose
             self._frame_key = frame_key(person.vertices for person in people)
-        for person in people:
+        blur = self._shutter_s is not None
+        for k, person in enumerate(people):
             mesh = self._person_meshes[person.id]
             mesh.vertices.foreach_set("co", np.ascontiguousarray(person.vertices, dtype=np.float32).ravel())
+            if blur:
+                v = velocities[k] if velocities is not None else np.zeros(person.vertices.shape)
+                mesh.attributes["velocity"].data.foreach_set("vector",
+                                                              np.ascontiguousarray(v, dtype=np.float32).ravel())
             mesh.update()
 
-    def render(self, people) -> RenderResult:
-        """Pose the people and render RGB and the ground truth."""
-        self.pose(people)
+    def render(self, people, velocities=None) -> RenderResult:
+        """Pose the people and render RGB (blurred over the shutter under :meth:`set_motion_blur`,
+        with ``velocities`` as in :meth:`pose`) and the sharp ground truth."""
+        self.pose(people, velocities)
         s = bpy.context.scene
         if self._truth is not None:
             self._truth.submit(people)   # the CPU renders the labels while the GPU renders RGB
@@ -352,8 +398,18 @@ class CyclesBackend:
             if self._truth is not None:
                 depth, instance, semantic = self._truth.result()
             else:
+                self._without_motion(s)
                 depth, instance, semantic = self._render_ground_truth(s)
         return RenderResult(rgb=rgb, depth=depth, instance=instance, semantic=semantic)
+
+    def _without_motion(self, s) -> None:
+        """After a blurred RGB render: motion blur off, and the people re-synced, so Cycles drops
+        their shutter positions and the next render sees only the frame-instant geometry."""
+        if self._shutter_s is None:
+            return
+        s.render.use_motion_blur = False
+        for mesh in self._person_meshes.values():
+            mesh.update()
 
     def render_ground_truth(self, people) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Pose the people and render only depth, instance and semantic, here."""
@@ -361,9 +417,9 @@ class CyclesBackend:
         with _quiet():
             return self._render_ground_truth(bpy.context.scene)
 
-    def render_rgb(self, people) -> np.ndarray:
-        """Pose the people and path-trace only the RGB pass."""
-        self.pose(people)
+    def render_rgb(self, people, velocities=None) -> np.ndarray:
+        """Pose the people and path-trace only the RGB pass (blurred as in :meth:`render`)."""
+        self.pose(people, velocities)
         with _quiet():
             return self._render_rgb(bpy.context.scene)
 
@@ -371,6 +427,7 @@ class CyclesBackend:
         import cv2
 
         q = self.quality
+        s.render.use_motion_blur = self._shutter_s is not None
         s.cycles.samples = q.samples
         # adaptive sampling needs tens of samples to estimate the noise it stops at
         s.cycles.use_adaptive_sampling = q.adaptive_threshold > 0 and q.samples > 8
@@ -415,6 +472,7 @@ class CyclesBackend:
 
     @staticmethod
     def _ground_truth_settings(s) -> None:
+        s.render.use_motion_blur = False   # labels are the frame instant (set_motion_blur blurs RGB only)
         s.cycles.samples = 1
         s.cycles.use_adaptive_sampling = False
         s.cycles.use_denoising = False

@@ -29,9 +29,10 @@ class CyclesRasterBackend(CyclesBackend):
         super().build(scene, environment, people)
         self._raster.build(scene, environment, people)
 
-    def render(self, people) -> RenderResult:
-        """Path-trace RGB with Cycles, then rasterise depth / instance / semantic."""
-        rgb = self.render_rgb(people)
+    def render(self, people, velocities=None) -> RenderResult:
+        """Path-trace RGB with Cycles (motion blurred as the Cycles backend's), then rasterise
+        depth / instance / semantic of the frame instant."""
+        rgb = self.render_rgb(people, velocities)
         truth = self._raster.render(people)
         return RenderResult(rgb=rgb, depth=truth.depth, instance=truth.instance, semantic=truth.semantic)
 

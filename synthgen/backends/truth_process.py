@@ -7,7 +7,8 @@ itself and leaves the labels to a child process with its own Blender on the CPU
 (one Blender process cannot keep a GPU and a CPU Cycles session alive at once:
 rendering a second scene frees the first one's persistent data).  The child
 renders frame ``f``'s ground truth while the GPU renders frame ``f``'s RGB, so it
-costs wall time only where it is the slower of the two.
+costs wall time only where it is the slower of the two.  It gets only the frame's
+vertices, never the velocities of motion blur: its labels are the sharp frame instant.
 
 This module does not import ``bpy`` at import time: the child first drops
 Blender's script folders that a parent's ``sys.path`` may carry (see

@@ -73,7 +73,8 @@ def joint_annotations(joints: dict[str, np.ndarray], person_id: int, K: np.ndarr
         shown = lens.in_view(to_camera(points, world_to_camera))
     h, w = instance.shape
     finite = np.isfinite(uv).all(axis=1)
-    cells = pixel_index(np.where(finite[:, None], uv, 0.0))
+    # joints near the camera plane project to huge coordinates: clip before the integer cast
+    cells = pixel_index(np.clip(np.where(finite[:, None], uv, 0.0), -1e9, 1e9))
     col, row = cells[:, 0], cells[:, 1]
     # all joints at once (a numpy lookup per joint is slow); the flags follow the rules above
     inside = finite & ~(z <= 0) & shown & (col >= 0) & (col < w) & (row >= 0) & (row < h)

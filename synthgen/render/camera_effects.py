@@ -27,8 +27,14 @@ records, in the order light takes through a camera:
    H.264 at a constant quantiser for sequences (:class:`H264Stream`, PyAV's
    own FFmpeg/libx264), JPEG for single frames (:func:`jpeg_roundtrip`).
 
-Effects 2-6 touch only the RGB; the labels see only the lens.  Motion blur is
-not rendered: ``shutter_s`` is drawn and recorded, never applied.
+Before all of them, **motion blur**: with a backend that renders it (Cycles,
+``renders_motion_blur``) and people that move (sequences of 2+ frames), the RGB
+is integrated over the exposure ``shutter_s`` centred on the frame instant, each
+vertex moving with its velocity at that instant (:func:`vertex_velocities`:
+deformation blur, the limbs' swing included).  The labels are rendered sharp at
+the shutter's mid-time, the frame instant, the same bytes as without blur.
+
+Effects 2-6 and the blur touch only the RGB; the labels see only the lens.
 """
 
 from __future__ import annotations
@@ -111,7 +117,7 @@ class CameraEffects:
     jpeg_quality, h264_qp, gop_frames : int
         JPEG quality (1-100); H.264 constant quantiser (0-51) and keyframe interval (frames).
     shutter_s : float
-        Exposure time, seconds: recorded only (motion blur is not rendered).
+        Exposure time, seconds: the RGB's motion blur where it is rendered (:data:`BLUR_KIND`).
     """
 
     barrel: float
@@ -161,7 +167,7 @@ class CameraEffects:
             "resample": {"downscale": self.downscale, "stream_size": list(self.stream_size)},
             "compression": compression,
             "shutter_s": self.shutter_s,
-            "motion_blur": False,
+            "motion_blur": False,   # CctvCamera.record_motion_blur sets it where the backend blurs
         }
 
 
@@ -251,6 +257,31 @@ def sample_camera_effects(ranges: CameraEffectsRanges, camera: Camera, *, seed: 
         stream_size=_stream_size(camera.width, camera.height, values["downscale"], even=codec == "h264"),
         codec=codec, jpeg_quality=int(round(values["jpeg_quality"])), h264_qp=int(round(values["h264_qp"])),
         gop_frames=max(1, int(round(values["gop_frames"]))), shutter_s=values["shutter_s"])
+
+
+# --------------------------------------------------------------------------- motion blur
+
+#: What the motion blur models, recorded as ``camera_effects.motion_blur_kind``: every vertex moves
+#: along its own velocity (translation, turning and the limbs' swing), not the body as one rigid piece.
+BLUR_KIND = "deformation"
+
+
+def vertex_velocities(before: list, after: list, seconds: float) -> list[np.ndarray]:
+    """Per-vertex world velocities (m/s) of each person at a frame instant, from the same people
+    posed ``seconds`` apart around it (:class:`synthgen.scene.model.PersonGeometry` lists in the
+    same order, same topology): ``(after - before) / seconds``, one (V, 3) float32 array each.
+
+    ``before`` and ``after`` are frames ``f - 1`` and ``f + 1`` (a central difference, 2 frame
+    intervals), or ``f`` and a neighbour at a sequence's ends (one interval).
+    """
+    if seconds <= 0:
+        raise ValueError(f"seconds must be positive, got {seconds}")
+    out = []
+    for b, a in zip(before, after):
+        if a.id != b.id or a.vertices.shape != b.vertices.shape:
+            raise ValueError(f"person {a.id} changed topology between frames")
+        out.append(((np.asarray(a.vertices, dtype=np.float64) - b.vertices) / seconds).astype(np.float32))
+    return out
 
 
 # --------------------------------------------------------------------------- the effects, one function each
@@ -438,6 +469,14 @@ class CctvCamera:
         self.next_frame: int | None = None
         self._stream: H264Stream | None = None
         self._params = effects.to_dict()
+
+    def record_motion_blur(self, blurred: bool) -> None:
+        """Record in every frame's ``meta`` whether the RGB is motion blurred over ``shutter_s``
+        (``motion_blur``) and how (``motion_blur_kind``, only when blurred)."""
+        self._params["motion_blur"] = bool(blurred)
+        self._params.pop("motion_blur_kind", None)
+        if blurred:
+            self._params["motion_blur_kind"] = BLUR_KIND
 
     def gop_start(self, frame: int) -> int:
         """The keyframe that starts ``frame``'s compression group."""

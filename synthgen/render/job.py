@@ -17,7 +17,7 @@ from synthgen.dataset import format as fmt
 from synthgen.errors import UsageError
 from synthgen.render.annotate import frame_metadata, people_annotations
 from synthgen.render.camera_effects import (CctvCamera, EffectsState, dataset_render_size, effect_ranges,
-                                           sample_camera_effects)
+                                           sample_camera_effects, vertex_velocities)
 from synthgen.render.config import RenderConfig
 from synthgen.scene.crowd import PlacementError
 from synthgen.scene.model import Scene, people_geometry
@@ -135,16 +135,15 @@ def render_sequence(job: RenderJob, seq: int, backend, scene: Scene | None = Non
     camera = cctv_camera(job, scene)
     # the backend renders the wider pinhole view the lens is resampled from
     backend.build(replace(scene, camera=camera.lens.render_camera(scene.camera)), scene.geometry(), geometry)
+    blur = _motion_blur(backend, scene, camera)
+    poses = _Poses(posed, len(scene.frames), scene.fps, blur, first=(frames[0], geometry))
     lens = None if camera.lens.identity else camera.lens
     rendered = visible_sum = 0
     try:
         for f in frames:
-            caught_up = camera.next_frame != f
-            if caught_up:
-                _catch_up(job, seq, backend, camera, f, posed)
-            if f != frames[0] or caught_up:   # catching up posed the people for other frames
-                geometry = posed(f)
-            result = backend.render(geometry)
+            if camera.next_frame != f:
+                _catch_up(job, seq, backend, camera, f, poses)
+            result, geometry = poses.render(backend, f)
             if f == 0:
                 fmt.write_png(fmt.pinhole_preview_path(job.out, seq, f), camera.lens.crop_pinhole(result.rgb))
             frame = camera.process(result, f)
@@ -209,7 +208,50 @@ def cctv_camera(job: RenderJob, scene: Scene) -> CctvCamera:
     return camera
 
 
-def _catch_up(job: RenderJob, seq: int, backend, camera: CctvCamera, frame: int, posed) -> None:
+def _motion_blur(backend, scene: Scene, camera: CctvCamera) -> bool:
+    """Turn on ``backend``'s motion blur over the camera's shutter where the backend renders it
+    (``renders_motion_blur``: Cycles) and people move (a sequence of 2+ frames); record it in meta."""
+    blur = bool(getattr(backend, "renders_motion_blur", False)) and len(scene.frames) > 1 \
+        and camera.effects.shutter_s > 0
+    if blur:
+        backend.set_motion_blur(camera.effects.shutter_s, scene.fps)
+    camera.record_motion_blur(blur)
+    return blur
+
+
+class _Poses:
+    """A sequence's posed people, each frame posed once while frames are rendered in order; under
+    motion blur each render also gets the vertex velocities at the frame instant, from the
+    neighbouring frames (a central difference; one-sided at the sequence's ends).
+
+    ``first`` is a frame already posed, ``(frame, geometry)``.
+    """
+
+    def __init__(self, posed: Callable[[int], list], count: int, fps: float, blur: bool,
+                 first: tuple[int, list] | None = None) -> None:
+        self._posed, self._count, self._fps, self.blur = posed, int(count), float(fps), blur
+        self._cache: dict[int, list] = dict([first]) if first is not None else {}
+
+    def __call__(self, f: int) -> list:
+        if f not in self._cache:
+            self._cache[f] = self._posed(f)
+        return self._cache[f]
+
+    def render(self, backend, f: int):
+        """``backend.render`` of frame ``f``, blurred under motion blur; returns (result, geometry)."""
+        geometry = self(f)
+        velocities = None
+        if self.blur:
+            lo, hi = max(f - 1, 0), min(f + 1, self._count - 1)
+            velocities = vertex_velocities(self(lo), self(hi), (hi - lo) / self._fps)
+        for k in [k for k in self._cache if k < f]:   # frame f is the next frame's "before"
+            del self._cache[k]
+        if velocities is None:
+            return backend.render(geometry), geometry
+        return backend.render(geometry, velocities=velocities), geometry
+
+
+def _catch_up(job: RenderJob, seq: int, backend, camera: CctvCamera, frame: int, poses: _Poses) -> None:
     """Bring ``camera`` to ``frame`` when frames before it were rendered by an earlier run (``--resume``).
 
     Exposure, white balance and the video stream carry state from frame to
@@ -231,7 +273,7 @@ def _catch_up(job: RenderJob, seq: int, backend, camera: CctvCamera, frame: int,
                 before = None
         camera.restart(start, EffectsState.from_meta(before))
     for w in range(start, frame):
-        camera.rgb(backend.render(posed(w)).rgb, w)
+        camera.rgb(poses.render(backend, w)[0].rgb, w)
 
 
 def _canvas(presets: list[dict], width: int, height: int) -> tuple[int, int]:
