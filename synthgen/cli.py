@@ -118,8 +118,9 @@ def _run_verify(args: argparse.Namespace) -> int:
 
 def _add_inspect(sub) -> None:
     p = sub.add_parser("inspect", help="pictures and statistics of a dataset",
-                       description="Write a contact sheet, a depth histogram and people statistics of a dataset, "
-                                   "and print a summary table.")
+                       description="Write a contact sheet, a depth histogram, people statistics and the world "
+                                   "statistics (sky, ROI and beyond-ROI fractions, depth percentiles, preset and "
+                                   "weather mix: world.png, world.json) of a dataset, and print a summary table.")
     p.add_argument("dir", metavar="DIR", help="dataset folder")
     p.add_argument("--out", default=None, help="folder for the pictures (default: DIR/inspect)")
     p.add_argument("--samples", type=int, default=8, help="frames on the contact sheet")
