@@ -18,7 +18,9 @@ from synthgen.render.pipeline import render_dataset
 from synthgen.scene.catalog import preset_path
 from synthgen.tools.inspect import inspect_dataset
 
-CONFIG = dict(crowd=40, hours="day", frames=3, sequences=2, resolution=(160, 120), seed=3, backend="raster")
+# primitive people: these tests are about the lens and the labels, and person_geometry builds primitive bodies
+CONFIG = dict(crowd=40, hours="day", frames=3, sequences=2, resolution=(160, 120), seed=3, backend="raster",
+              people="primitive")
 LABELS = ("depth", "instance", "semantic", "sky", "roi")
 
 
