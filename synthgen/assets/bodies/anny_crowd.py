@@ -59,6 +59,7 @@ class AnnyCrowd:
         Per-person seeds of the small standing variations (head turn, weight shift).
     """
 
+    @am.one_thread
     def __init__(self, bodies: list[dict], appearances: list[Appearance], seeds: list[int] | None = None):
         import torch
 
@@ -103,6 +104,7 @@ class AnnyCrowd:
     def materials(self) -> list[str]:
         return list(MATERIALS)
 
+    @am.one_thread
     def pose(self, poses: list[Pose], positions: np.ndarray, headings: np.ndarray
              ) -> list[tuple[np.ndarray, dict[str, np.ndarray]]]:
         """Pose everybody.

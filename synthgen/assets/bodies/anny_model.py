@@ -19,6 +19,8 @@ from ``+x``), the local origin at ``position``.
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import json
 import os
 from dataclasses import dataclass
@@ -44,6 +46,35 @@ _COCO_SHARED = ("left_shoulder", "right_shoulder", "left_elbow", "right_elbow", 
 _CACHE_MARKER = "synthgen-ready.json"
 BUILD_COMMAND = ".venv/bin/python -m synthgen.assets.bodies.build_cache"
 _CHUNK = 128
+
+
+
+def one_thread(fn=None):
+    """Run torch on one thread (a context manager, or a decorator).
+
+    float32 reductions split over threads sum in another order, so the same body posed in
+    a Ray or worker process (one torch thread) and in the main process (one per core)
+    differed in the last bits.  On one thread every process gives the same bytes.
+    """
+    if fn is not None:
+        @functools.wraps(fn)
+        def wrapped(*args, **kwargs):
+            with one_thread():
+                return fn(*args, **kwargs)
+        return wrapped
+    return _one_thread()
+
+
+@contextlib.contextmanager
+def _one_thread():
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
 
 
 def cache_dir() -> Path:
@@ -91,6 +122,7 @@ def _import_anny():
     return anny
 
 
+@one_thread
 def _model(topology: str, checked: bool = False) -> _Topology:
     if topology not in _MODELS:
         if not checked:
@@ -124,6 +156,7 @@ def select_topology(pixels: float) -> str:
     return TOPOLOGIES[-1]
 
 
+@one_thread
 def sample_bodies(rng: np.random.Generator, n: int, mix: dict[str, float] | None = None) -> list[dict]:
     """Draw ``n`` phenotypes from an age-group mix.
 
@@ -216,6 +249,7 @@ def measured(bodies: list[dict]) -> bool:
     return bool(bodies) and _measure_key(bodies) in _MEASURED
 
 
+@one_thread
 def measure(bodies: list[dict]) -> tuple[np.ndarray, np.ndarray]:
     """Standing heights and rest-pose COCO keypoints of ``bodies`` from the full mesh.
 
@@ -233,6 +267,7 @@ def measure(bodies: list[dict]) -> tuple[np.ndarray, np.ndarray]:
     return heights, points
 
 
+@one_thread
 def measure_and_keep(bodies: list[dict], keep: np.ndarray | None = None):
     """:func:`measure`, and the full-mesh rest models of the people ``keep`` from the same pass.
 
