@@ -35,7 +35,7 @@ def render(out: Path, scene: str, hours: str, weather: str, seed: int, size: str
     frame = next(iter(open_dataset(out).frames()))
     meta = frame.meta
     mount = (meta.get("camera") or {}).get("mount", "mast")
-    caption = f"{scene} {hours} {meta.get('hour', 0):.1f}h {weather} {mount}"
+    caption = f"{scene} {meta['time_of_day']:.1f}h {weather} {mount}"
     return label(np.ascontiguousarray(frame.rgb), caption, scale=0.32)
 
 
@@ -45,7 +45,7 @@ def sheet(tiles: list[list[np.ndarray]]) -> np.ndarray:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default="docs/images", help="folder for world_presets.png and world_weather.png")
+    ap.add_argument("--out", default="docs/images", help="folder for world_presets.jpg and world_weather.jpg")
     ap.add_argument("--work", default="out/world_sheet", help="folder for the renders (reused when present)")
     ap.add_argument("--resolution", default="256x192")
     ap.add_argument("--seed", type=int, default=3)
@@ -55,8 +55,9 @@ def main(argv: list[str] | None = None) -> int:
     weather = [[render(work / f"{p}_{w}", p, "day", w, args.seed, args.resolution) for w in WEATHERS]
                for p in PRESETS if p != "indoor_room"]
     out.mkdir(parents=True, exist_ok=True)
-    for name, image in (("world_presets.png", sheet(presets)), ("world_weather.png", sheet(weather))):
-        cv2.imwrite(str(out / name), cv2.cvtColor(image, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_PNG_COMPRESSION, 9])
+    # JPEG: a photographic sheet is ~6x smaller than as PNG
+    for name, image in (("world_presets.jpg", sheet(presets)), ("world_weather.jpg", sheet(weather))):
+        cv2.imwrite(str(out / name), cv2.cvtColor(image, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, 85])
         print(json.dumps({"wrote": str(out / name), "size": list(image.shape[:2])}))
     return 0
 
