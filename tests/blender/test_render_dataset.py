@@ -111,10 +111,10 @@ def test_scene_json_round_trips(dataset):
 def test_scene_json_re_renders_identically(dataset):
     """The saved scene model alone rebuilds the same triangles: same depth and ids, bit for bit."""
     from synthgen.backends import RenderSettings, get_backend
-    from synthgen.scene.model import Scene, person_geometry
+    from synthgen.scene.model import Scene, people_geometry
 
     scene = Scene.from_dict(json.loads((dataset.root / "sequences/0000/scene.json").read_text()))
-    people = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[1])]
+    people = people_geometry(scene, 1)   # primitive or anny bodies alike
     backend = get_backend("cycles")(RenderSettings(160, 120, samples=1))
     try:
         backend.build(scene, scene.geometry(), people)

@@ -14,7 +14,7 @@ pytest.importorskip("bpy", reason="the agreement test renders with Cycles (pip i
 
 W, H = 320, 240
 CROWD = 60
-SEED = sequence_seed(0, 6)     # a camera that sees the crowd (9 people >= 100 px) and the sky (3%)
+SEED = sequence_seed(0, 8)     # a camera that sees the crowd (11 people >= 100 px) and the sky (10%)
 
 
 def edge_mask(instance: np.ndarray, depth: np.ndarray, rel: float = 0.05) -> np.ndarray:
