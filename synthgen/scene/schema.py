@@ -173,7 +173,7 @@ class CameraEffectsRanges:
     jpeg_quality: Range = (35.0, 85.0)             # JPEG quality (single frames, and codec = "jpeg")
     h264_qp: Range = (24.0, 36.0)                  # H.264 constant quantiser (sequences)
     gop_frames: Range = (8.0, 25.0)                # H.264 keyframe interval, frames
-    shutter_s: Range = (0.004, 0.02)               # exposure time: recorded, not rendered (no motion blur)
+    shutter_s: Range = (0.004, 0.02)               # exposure time: moving people blur over it (RGB only)
     codec: Literal["auto", "jpeg", "h264"] = "auto"   # auto: H.264 for sequences of 2+ frames, else JPEG
 
 
