@@ -21,7 +21,7 @@ from synthgen.render.camera_effects import (CctvCamera, EffectsState, dataset_re
 from synthgen.render.config import RenderConfig
 from synthgen.scene.crowd import PlacementError
 from synthgen.scene.model import Scene, people_geometry
-from synthgen.scene.presets import load_scene, pick_preset
+from synthgen.scene.presets import load_scene, pick_preset, preset_crowd
 from synthgen.scene.sampling import sample_scene, sequence_seed
 from synthgen.scene.weather import sample_weather
 
@@ -73,7 +73,7 @@ class RenderJob:
     def crowd_of(self, preset: dict) -> int:
         """People per sequence of ``preset``: ``--crowd``, else the preset's default; under a mix
         capped at the preset's ``[crowd] max`` (a room holds fewer people than a square)."""
-        crowd = int(self.crowd if self.crowd is not None else preset.get("crowd", {}).get("default", 200))
+        crowd = preset_crowd(preset, self.crowd)
         cap = preset.get("crowd", {}).get("max")
         return min(crowd, int(cap)) if self.weights and cap is not None else crowd
 

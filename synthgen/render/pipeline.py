@@ -34,7 +34,7 @@ from synthgen.dataset.lock import DatasetLock
 from synthgen.errors import OutputError, UsageError
 from synthgen.render.config import RenderConfig
 from synthgen.render.job import RenderJob
-from synthgen.scene.presets import load_scene
+from synthgen.scene.presets import load_scene, preset_crowd
 
 
 @dataclass
@@ -138,14 +138,13 @@ def render_dataset(config: RenderConfig, progress: bool = True,
     preset = next(iter(presets.values()))
     resolved = config.to_dict()
     if weights is None:
-        crowd = int(config.crowd if config.crowd is not None else preset.get("crowd", {}).get("default", 200))
+        crowd = preset_crowd(preset, config.crowd)
         resolved["crowd"] = crowd
         resolved["scene"] = preset["name"]
     else:
         # a mix: the presets and weights drawn from; without --crowd each preset's default
         crowd = None if config.crowd is None else int(config.crowd)
-        resolved["crowd"] = crowd if crowd is not None else {n: int(p.get("crowd", {}).get("default", 200))
-                                                              for n, p in presets.items()}
+        resolved["crowd"] = crowd if crowd is not None else {n: preset_crowd(p) for n, p in presets.items()}
         resolved["scene"] = "mix"
         resolved["scene_weights"] = dict(weights)
     header = fmt.dataset_header(resolved, config.roi_max_depth)

@@ -113,6 +113,11 @@ def load_scene(scene: str) -> tuple[dict[str, dict[str, Any]], dict[str, float] 
     return presets, weights
 
 
+def preset_crowd(preset: dict[str, Any], crowd: int | None = None) -> int:
+    """People per sequence: ``crowd`` (``--crowd``) if given, else the preset's ``[crowd] default`` (200)."""
+    return int(crowd if crowd is not None else preset.get("crowd", {}).get("default", 200))
+
+
 def pick_preset(weights: dict[str, float], seed: int, sequence: int) -> str:
     """The preset of sequence ``sequence`` in a mix, from its own random stream ``[seed, 43, sequence]``."""
     import numpy as np

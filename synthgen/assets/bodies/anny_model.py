@@ -122,30 +122,34 @@ def _import_anny():
     return anny
 
 
-@one_thread
 def _model(topology: str, checked: bool = False) -> _Topology:
     if topology not in _MODELS:
         if not checked:
             check_cache()
-        anny = _import_anny()
-        import torch
-
-        m = anny.Anny(topology=topology).to(torch.float32)
-        dense = torch.zeros(m.template_vertices.shape[0], m.bone_count).scatter_add_(
-            1, m.vertex_bone_indices, m.vertex_bone_weights.to(torch.float32))
-        dominant = dense.argmax(1).numpy().astype(np.int64)
-        index = {n: i for i, n in enumerate(m.bone_labels)}
-        _MODELS[topology] = _Topology(m, index, m.faces.numpy().astype(np.int64), dominant,
-                                      np.flatnonzero(dominant == index["head"]))
-        if topology == "anny":
-            # COCO keypoints as skinned points: each keypoint takes the blended skinning weights of its
-            # nearest template vertices, so it follows the rig on every topology
-            kp = anny.KeypointsRegressor.coco(m)
-            with torch.no_grad():
-                pts = kp({"vertices": m.template_vertices[None].to(torch.float32)})[0]
-            near = torch.cdist(pts, m.template_vertices.to(torch.float32)).topk(12, largest=False).indices
-            _KEYPOINTS.update(regressor=kp, labels=list(kp.labels), weights=dense[near].mean(1))
+        _load_model(topology)
     return _MODELS[topology]
+
+
+@one_thread   # only on a cache miss: _model is called per group on every pose
+def _load_model(topology: str) -> None:
+    anny = _import_anny()
+    import torch
+
+    m = anny.Anny(topology=topology).to(torch.float32)
+    dense = torch.zeros(m.template_vertices.shape[0], m.bone_count).scatter_add_(
+        1, m.vertex_bone_indices, m.vertex_bone_weights.to(torch.float32))
+    dominant = dense.argmax(1).numpy().astype(np.int64)
+    index = {n: i for i, n in enumerate(m.bone_labels)}
+    _MODELS[topology] = _Topology(m, index, m.faces.numpy().astype(np.int64), dominant,
+                                  np.flatnonzero(dominant == index["head"]))
+    if topology == "anny":
+        # COCO keypoints as skinned points: each keypoint takes the blended skinning weights of its
+        # nearest template vertices, so it follows the rig on every topology
+        kp = anny.KeypointsRegressor.coco(m)
+        with torch.no_grad():
+            pts = kp({"vertices": m.template_vertices[None].to(torch.float32)})[0]
+        near = torch.cdist(pts, m.template_vertices.to(torch.float32)).topk(12, largest=False).indices
+        _KEYPOINTS.update(regressor=kp, labels=list(kp.labels), weights=dense[near].mean(1))
 
 
 def select_topology(pixels: float) -> str:
