@@ -24,6 +24,9 @@ between the two separates the cost of mesh creation from the rest.
 Both render the same scene model (same triangles, same camera, same lights)
 and both write the same files (RGB PNG, depth EXR, instance, semantic).
 
+The people are anny bodies, ``synthgen render``'s default (``--people primitive``
+for the primitive ones).
+
     .venv/bin/python benchmarks/sequence_throughput.py --crowd 200 --resolution 256x256 --frames 6 --baseline none
     .venv/bin/python benchmarks/sequence_throughput.py --crowd 200 --resolution 256x256 --frames 8 --samples 16
 """
@@ -47,7 +50,7 @@ from common import psnr, rss_mb, ssim  # noqa: E402
 from synthgen.backends import RenderSettings, get_backend  # noqa: E402
 from synthgen.backends.quality import Quality  # noqa: E402
 from synthgen.scene.presets import load_preset  # noqa: E402
-from synthgen.scene.model import person_geometry  # noqa: E402
+from synthgen.scene.model import people_geometry  # noqa: E402
 from synthgen.scene.sampling import sample_scene  # noqa: E402
 
 #: synthgen's RGB settings before ``--quality``: the baseline the speed-up is measured against.
@@ -86,11 +89,11 @@ def synthgen_sequence(scene, settings, frames: int, out: Path, overlapped: bool 
         job = RenderJob(Path(out), config, scene.preset, len(scene.people), (scene.hour, scene.hour), frozenset())
         render_sequence(job, 0, backend, scene, report=lambda s, f, v: done.append(time.perf_counter() - start))
     else:
-        geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[0])]
+        geometry = people_geometry(scene, 0)
         backend.build(scene, scene.geometry(), geometry)
         for f in range(frames):
             if f:
-                geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])]
+                geometry = people_geometry(scene, f)
             result = backend.render(geometry)
             write_frame(out, scene, 0, f, result, 200.0, geometry)
             done.append(time.perf_counter() - start)
@@ -108,11 +111,11 @@ def after_build(times: list[float]) -> float:
 def final_rgb(scene, width: int, height: int, frames: int) -> list:
     """RGB of the first ``frames`` frames at ``--quality final``."""
     backend = get_backend("cycles")(RenderSettings(width, height, quality="final"))
-    geometry = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[0])]
+    geometry = people_geometry(scene, 0)
     backend.build(scene, scene.geometry(), geometry)
     out = []
     for f in range(frames):
-        out.append(backend.render_rgb([person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])]))
+        out.append(backend.render_rgb(people_geometry(scene, f)))
     backend.close()
     return out
 
@@ -140,12 +143,12 @@ def profile_frames(scene, settings, frames: int, out: Path) -> dict[str, tuple[f
         steps.setdefault(name, []).append((time.perf_counter() - t, time.process_time() - c))
         return value
 
-    geometry = [person_geometry(p, st) for p, st in zip(scene.people, scene.frames[0])]
+    geometry = people_geometry(scene, 0)
     backend.build(scene, scene.geometry(), geometry)
     s = bpy.context.scene   # the build resets Blender: the scene of this sequence
     for f in range(frames):
-        geometry = timed("people's geometry (person_geometry)",
-                         lambda: [person_geometry(p, st) for p, st in zip(scene.people, scene.frames[f])])
+        geometry = timed("people's geometry (people_geometry)",
+                         lambda: people_geometry(scene, f))
         timed("vertex upload (pose)", lambda: backend.pose(geometry))
         with _quiet():
             timed("update", lambda: backend._render_ground_truth(s))
@@ -249,7 +252,7 @@ def naive_sequence(scene, settings, frames: int, out: Path, build=naive_build) -
     times = []
     for f in range(frames):
         start = time.perf_counter()
-        people = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[f])]
+        people = people_geometry(scene, f)
         build(scene, people, settings)
         s = bpy.context.scene
         s.cycles.samples = settings.samples
@@ -280,6 +283,8 @@ def main() -> None:
     parser.add_argument("--device", default="cpu", help="Cycles device of the --quality run (auto, cpu, optix, ...); "
                                                         "the old 16-spp baseline always renders on the CPU")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--people", choices=("anny", "primitive"), default="anny",
+                        help="anny bodies (synthgen render's default) or primitive people")
     parser.add_argument("--old", choices=("sequential", "overlapped", "both", "none"), default="sequential",
                         help="the old 16-spp setting in the old one-step-after-the-other loop, in today's "
                              "overlapped loop, both, or not at all")
@@ -298,9 +303,9 @@ def main() -> None:
     device = resolve_device("cycles", args.device)
     settings = RenderSettings(width, height, args.samples, quality=args.quality, device=device)
     scene = sample_scene(load_preset("festival_entrance"), seed=args.seed, crowd=args.crowd, hours=(13.0, 13.0),
-                         width=width, height=height, frames=args.frames, fps=10.0)
+                         width=width, height=height, frames=args.frames, fps=10.0, people=args.people)
     q = settings.rgb_quality()
-    print(f"scene: {args.crowd} people, {args.frames} frames at {width}x{height}, {os.cpu_count()} CPUs; "
+    print(f"scene: {args.crowd} {args.people} people, {args.frames} frames at {width}x{height}, {os.cpu_count()} CPUs; "
           f"--quality {args.quality}: {q.samples} spp, denoise {q.denoise} ({q.denoising_prefilter} prefilter), "
           f"{q.max_bounces} bounces; device {device.describe()}; load average {os.getloadavg()[0]:.1f}")
     with tempfile.TemporaryDirectory() as tmp:
