@@ -32,7 +32,9 @@ percentile bootstrap interval over test images (per-image metrics averaged over
 seeds, :data:`N_BOOTSTRAP` resamples, fixed rng); each arm against (a) on the same
 images: the paired bootstrap of the per-image difference (averaged over the
 seeds both have); a difference is *beyond the interval* when the paired 95 %
-interval excludes 0.
+interval excludes 0.  The same paired comparison, one change at a time
+(:data:`training.plan.CONTRASTS`): (c), (d), (e), (f) and (h) against (b) (or (g) / (i)
+where run), fine-tuned and pre-trained generators alike.
 
 Resume (``--resume``): the same ``--out`` is reused; a run (arm, seed) is
 finished when ``finetune/done.json`` (written atomically after training), its

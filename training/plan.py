@@ -30,6 +30,17 @@ ARMS: dict[str, dict[str, Any]] = {
           "temporal_frames": 0},
     "i": {"label": "cctv camera synth -> real", "pretrain": "cctv", "use_roi_mask": False, "temporal_frames": 0},
 }
+#: One change at a time: arm -> (the arms it is compared with, the first one finished is used; the
+#: change).  Compared like the arms against (a): paired, on the same images.  (b) stands in for (g)
+#: anny people and (i) the cctv camera when those are not run: right when ``--synthetic`` is the
+#: same render as the ablation's, with anny people and the cctv camera (synthgen's defaults).
+CONTRASTS: dict[str, tuple[tuple[str, ...], str]] = {
+    "c": (("b",), "the ROI gate"),
+    "d": (("b",), "the temporal generator"),
+    "e": (("b",), "indoor-preset data instead of the mix"),
+    "f": (("g", "b"), "primitive instead of anny people"),
+    "h": (("i", "b"), "the clean pinhole instead of the cctv camera"),
+}
 #: ``--synthetic-ablation NAME=PATH`` names (the pretrain keys of arms f-i).
 ABLATIONS = ("primitive", "anny", "clean", "cctv")
 

@@ -12,8 +12,8 @@ import numpy as np
 
 
 
-from .plan import (ALIGNS, ARMS, BOOTSTRAP_SEED, CI_METRICS, EVAL_VERSION, KEY_METRICS, N_SAMPLE_IMAGES,
-                   PRETRAIN_MAX_DEPTH, REAL_MAX_DEPTH, TABLE_METRICS, Plan, _fmt_s)
+from .plan import (ALIGNS, ARMS, BOOTSTRAP_SEED, CI_METRICS, CONTRASTS, EVAL_VERSION, KEY_METRICS,
+                   N_SAMPLE_IMAGES, PRETRAIN_MAX_DEPTH, REAL_MAX_DEPTH, TABLE_METRICS, Plan, _fmt_s)
 
 
 def _predictions(ckpt: Path, source: Any, device: str | None, size: tuple[int, int],
@@ -112,40 +112,25 @@ def aggregate(plan: Plan, runs: dict[str, dict[str, Any]], summary: dict[str, An
             entry["zeroshot_mean"], entry["zeroshot_sd"] = zs["mean"], zs["sd"]
         arms[arm] = entry
     paired: dict[str, Any] = {}
+    contrasts: dict[str, Any] = {}
     comparisons: dict[str, Any] = {}
-    if "a" in arms:
-        ref_seeds = runs["a"]
-        for name in [n for n in names if not n.startswith("pre_") and n != "zeroshot"
-                     and "people_by_align" not in _first_eval(runs, n)]:
-            paired[name] = {}
-            for align in ALIGNS:
-                paired[name][align] = {}
-                for arm, e in arms.items():
-                    if arm == "a":
-                        continue
-                    common = [s for s in e["seeds"] if s in arms["a"]["seeds"]]
-                    common = [str(s) for s in common if name in runs[arm][str(s)]["evals"]
-                              and name in ref_seeds[str(s)]["evals"]]
-                    if not common:
-                        continue
-                    cmp: dict[str, Any] = {"n_seeds": len(common)}
-                    for k in CI_METRICS:
-                        x = _per_image_means(runs[arm], name, align, k, common)
-                        r = _per_image_means(ref_seeds, name, align, k, common)
-                        keys = sorted(set(x) & set(r))
-                        d = np.asarray([x[q] - r[q] for q in keys])
-                        diff, lo, hi = bootstrap_ci(d, nb, seed=BOOTSTRAP_SEED)
-                        better = diff > 0 if k.startswith("delta") else diff < 0
-                        beyond = bool(np.isfinite(lo) and (lo > 0 or hi < 0))
-                        ex, ea = arms[arm]["evals"][name][align], arms["a"]["evals"][name][align]
-                        spread = ex["sd"][k] + ea["sd"][k]
-                        cmp[k] = {"diff": diff, "ci95": [lo, hi], "n_images": len(keys),
-                                  "verdict": ("better" if better else "worse") if beyond else "within CI",
-                                  "spread": spread,
-                                  "beyond_seed_spread": bool(len(common) >= 2 and abs(diff) > spread)}
-                    paired[name][align][arm] = cmp
-        for arm, c in paired.get("eval", {}).get("none", {}).items():
-            comparisons[arm] = {k: c[k] for k in KEY_METRICS}
+    people_evals = [n for n in names if "people_by_align" in _first_eval(runs, n)]
+    for name in [n for n in names if n not in people_evals]:
+        # against (a): the fine-tuned evaluations only ((a) has no pre-trained generator)
+        if "a" in arms and not name.startswith("pre_") and name != "zeroshot":
+            paired[name] = {align: {arm: cmp for arm in arms if arm != "a"
+                                    for cmp in [_paired(runs, arms, arm, "a", name, align, nb)] if cmp}
+                            for align in ALIGNS}
+        # one change at a time: fine-tuned and pre-trained alike
+        for align in ALIGNS:
+            for arm, (refs, change) in CONTRASTS.items():
+                ref = next((r for r in refs if r in arms), None)
+                cmp = _paired(runs, arms, arm, ref, name, align, nb) if arm in arms and ref else None
+                if cmp:
+                    contrasts.setdefault(name, {}).setdefault(align, {})[arm] = {"ref": ref, "change": change,
+                                                                                 **cmp}
+    for arm, c in paired.get("eval", {}).get("none", {}).items():
+        comparisons[arm] = {k: c[k] for k in KEY_METRICS}
     d = {"synthetic": plan.synth_paths, "real": str(plan.real), "real_kind": plan.real_kind,
          "real_test_path": str(plan.real_test_path or plan.real),
          "real_train": _keys_or_count(plan.real_train), "real_test": _keys_or_count(plan.real_test),
@@ -166,7 +151,32 @@ def aggregate(plan: Plan, runs: dict[str, dict[str, Any]], summary: dict[str, An
                                                                  "seed": BOOTSTRAP_SEED, "level": 0.95},
                            "eval_version": EVAL_VERSION},
             "pretrain_max_depth": PRETRAIN_MAX_DEPTH, "arms": arms, "comparisons_vs_a": comparisons,
-            "paired_vs_a": paired}
+            "paired_vs_a": paired, "contrasts": contrasts}
+
+
+def _paired(runs: dict[str, dict[str, Any]], arms: dict[str, Any], arm: str, ref: str, name: str, align: str,
+            nb: int) -> dict[str, Any] | None:
+    """Arm ``arm`` against arm ``ref`` on evaluation ``name``: the paired bootstrap of the per-image
+    differences, per-image metrics averaged over the seeds both have; None when they share none."""
+    from .metrics import bootstrap_ci
+
+    common = [str(s) for s in arms[arm]["seeds"] if s in arms[ref]["seeds"]
+              and name in runs[arm][str(s)]["evals"] and name in runs[ref][str(s)]["evals"]]
+    if not common:
+        return None
+    cmp: dict[str, Any] = {"n_seeds": len(common)}
+    for k in CI_METRICS:
+        x = _per_image_means(runs[arm], name, align, k, common)
+        r = _per_image_means(runs[ref], name, align, k, common)
+        keys = sorted(set(x) & set(r))
+        diff, lo, hi = bootstrap_ci(np.asarray([x[q] - r[q] for q in keys]), nb, seed=BOOTSTRAP_SEED)
+        better = diff > 0 if k.startswith("delta") else diff < 0
+        beyond = bool(np.isfinite(lo) and (lo > 0 or hi < 0))
+        spread = arms[arm]["evals"][name][align]["sd"][k] + arms[ref]["evals"][name][align]["sd"][k]
+        cmp[k] = {"diff": diff, "ci95": [lo, hi], "n_images": len(keys),
+                  "verdict": ("better" if better else "worse") if beyond else "within CI",
+                  "spread": spread, "beyond_seed_spread": bool(len(common) >= 2 and abs(diff) > spread)}
+    return cmp
 
 
 def _render_configs(source: Any) -> list[dict[str, Any]]:
@@ -270,8 +280,9 @@ def _eval_title(name: str, results: dict[str, Any]) -> str:
     return name
 
 
-def _paired_table(results: dict[str, Any], name: str, align: str) -> list[str]:
-    comp = results.get("paired_vs_a", {}).get(name, {}).get(align, {})
+def _paired_table(results: dict[str, Any], name: str, align: str, key: str = "paired_vs_a") -> list[str]:
+    """Rows of one paired table: ``key`` is ``paired_vs_a`` (every arm against (a)) or ``contrasts``."""
+    comp = results.get(key, {}).get(name, {}).get(align, {})
     if not comp:
         return []
     lines = ["| arm | " + " | ".join(f"Δ{k}" for k in KEY_METRICS) + " |", "|---|" + "---|" * len(KEY_METRICS)]
@@ -283,19 +294,22 @@ def _paired_table(results: dict[str, Any], name: str, align: str) -> list[str]:
             ci = f" [{lo:+.3f}, {hi:+.3f}]" if lo is not None and np.isfinite(lo) else ""
             cells.append(f"{x['diff']:+.3f}{ci} **{x['verdict']}**" if x["verdict"] != "within CI"
                          else f"{x['diff']:+.3f}{ci} within CI")
-        lines.append(f"| ({arm}) vs (a), {c['n_seeds']} seeds | " + " | ".join(cells) + " |")
+        change = f" ({c['change']})" if "change" in c else ""
+        lines.append(f"| ({arm}) vs ({c.get('ref', 'a')}){change}, {c['n_seeds']} seeds | " + " | ".join(cells)
+                     + " |")
     return lines
 
 
-def _beyond_sentences(results: dict[str, Any]) -> list[str]:
+def _beyond_sentences(results: dict[str, Any], key: str = "paired_vs_a") -> list[str]:
     out = []
-    for name, by_align in results.get("paired_vs_a", {}).items():
+    for name, by_align in results.get(key, {}).items():
         for align, comp in by_align.items():
             for arm, c in comp.items():
                 for k in KEY_METRICS:
                     if c[k]["verdict"] != "within CI":
-                        out.append(f"({arm}) {c[k]['verdict']} than (a) in {k} on {name} ({align}): "
-                                   f"{c[k]['diff']:+.3f}, 95 % CI [{c[k]['ci95'][0]:+.3f}, {c[k]['ci95'][1]:+.3f}]"
+                        out.append(f"({arm}) {c[k]['verdict']} than ({c.get('ref', 'a')}) in {k} on {name} "
+                                   f"({align}): {c[k]['diff']:+.3f}, 95 % CI [{c[k]['ci95'][0]:+.3f}, "
+                                   f"{c[k]['ci95'][1]:+.3f}]"
                                    f"{'; also beyond the seed spread' if c[k]['beyond_seed_spread'] else ''}")
     return out
 
@@ -401,6 +415,21 @@ def results_markdown(results: dict[str, Any]) -> str:
                 if t:
                     lines += [f"{_eval_title(name, results)}, {ALIGN_TEXT[align]}:", ""] + t + [""]
         beyond = _beyond_sentences(results)
+        lines += ["Differences beyond the 95 % intervals:", ""]
+        lines += [f"* {s}" for s in beyond] if beyond else ["* none"]
+        lines.append("")
+    contrasts = results.get("contrasts") or {}
+    if contrasts:
+        lines += ["## One change at a time (paired, same images)", "",
+                  "Each arm against the arm it differs from in one thing (the change in brackets), computed "
+                  "like the comparisons to (a); the pre-trained generators are compared too. (b) stands in "
+                  "for (g) anny people and (i) the cctv camera when those are not run.", ""]
+        for name in contrasts:
+            for align in contrasts[name]:
+                t = _paired_table(results, name, align, key="contrasts")
+                if t:
+                    lines += [f"{_eval_title(name, results)}, {ALIGN_TEXT[align]}:", ""] + t + [""]
+        beyond = _beyond_sentences(results, key="contrasts")
         lines += ["Differences beyond the 95 % intervals:", ""]
         lines += [f"* {s}" for s in beyond] if beyond else ["* none"]
         lines.append("")

@@ -80,6 +80,12 @@ def test_transfer_tiny(exp_data, tmp_path, capsys):
             assert lo <= a["mean"]["abs_rel"] <= hi and a["n_images"] == 4
     c = res["paired_vs_a"]["eval"]["none"]["b"]["abs_rel"]
     assert c["ci95"][0] <= c["diff"] <= c["ci95"][1] and c["verdict"] in ("better", "worse", "within CI")
+    # one change at a time: (c), (d), (e) against (b), fine-tuned and pre-trained
+    for name in ("eval", "zeroshot"):
+        one = res["contrasts"][name]["lsq"]
+        assert set(one) == set("cde") and {v["ref"] for v in one.values()} == {"b"}
+        assert one["c"]["change"] == "the ROI gate" and one["c"]["abs_rel"]["n_images"] == 4
+    assert "## One change at a time" in md and "| (c) vs (b) (the ROI gate), 2 seeds |" in md
 
 
 def test_transfer_without_indoor_skips_e(exp_data, tmp_path, capsys):
