@@ -314,6 +314,23 @@ def _beyond_sentences(results: dict[str, Any], key: str = "paired_vs_a") -> list
     return out
 
 
+def _paired_section(results: dict[str, Any], key: str, title: str, intro: str) -> list[str]:
+    """A ``results.md`` section of paired tables (``key``: ``paired_vs_a`` or ``contrasts``)."""
+    paired = results.get(key) or {}
+    if not paired:
+        return []
+    lines = [f"## {title}", "", intro, ""]
+    for name in paired:
+        for align in paired[name]:
+            t = _paired_table(results, name, align, key=key)
+            if t:
+                lines += [f"{_eval_title(name, results)}, {ALIGN_TEXT[align]}:", ""] + t + [""]
+    beyond = _beyond_sentences(results, key=key)
+    lines += ["Differences beyond the 95 % intervals:", ""]
+    lines += [f"* {s}" for s in beyond] if beyond else ["* none"]
+    return lines + [""]
+
+
 def people_markdown(results: dict[str, Any]) -> list[str]:
     rows = []
     for arm, e in results["arms"].items():
@@ -403,36 +420,14 @@ def results_markdown(results: dict[str, Any]) -> str:
                       results_table(results, name=name, align=align, metrics=KEY_METRICS, ci=True), ""]
         lines += ["All metrics, metric depth (mean ± s.d. over seeds):", "",
                   results_table(results, name=name, align="none"), ""]
-    paired = results.get("paired_vs_a") or {}
-    if paired:
-        lines += ["## Paired differences to arm (a) (same images)", "",
-                  "Δ = mean over images of (arm − (a)), per-image metrics averaged over the seeds both have, "
-                  "[95 % paired bootstrap interval]. **better** / **worse**: the interval excludes 0 (beyond the "
-                  "interval); *within CI*: it does not.", ""]
-        for name in paired:
-            for align in paired[name]:
-                t = _paired_table(results, name, align)
-                if t:
-                    lines += [f"{_eval_title(name, results)}, {ALIGN_TEXT[align]}:", ""] + t + [""]
-        beyond = _beyond_sentences(results)
-        lines += ["Differences beyond the 95 % intervals:", ""]
-        lines += [f"* {s}" for s in beyond] if beyond else ["* none"]
-        lines.append("")
-    contrasts = results.get("contrasts") or {}
-    if contrasts:
-        lines += ["## One change at a time (paired, same images)", "",
-                  "Each arm against the arm it differs from in one thing (the change in brackets), computed "
-                  "like the comparisons to (a); the pre-trained generators are compared too. (b) stands in "
-                  "for (g) anny people and (i) the cctv camera when those are not run.", ""]
-        for name in contrasts:
-            for align in contrasts[name]:
-                t = _paired_table(results, name, align, key="contrasts")
-                if t:
-                    lines += [f"{_eval_title(name, results)}, {ALIGN_TEXT[align]}:", ""] + t + [""]
-        beyond = _beyond_sentences(results, key="contrasts")
-        lines += ["Differences beyond the 95 % intervals:", ""]
-        lines += [f"* {s}" for s in beyond] if beyond else ["* none"]
-        lines.append("")
+    lines += _paired_section(results, "paired_vs_a", "Paired differences to arm (a) (same images)",
+                             "Δ = mean over images of (arm − (a)), per-image metrics averaged over the seeds both "
+                             "have, [95 % paired bootstrap interval]. **better** / **worse**: the interval excludes "
+                             "0 (beyond the interval); *within CI*: it does not.")
+    lines += _paired_section(results, "contrasts", "One change at a time (paired, same images)",
+                             "Each arm against the arm it differs from in one thing (the change in brackets), "
+                             "computed like the comparisons to (a); the pre-trained generators are compared too. "
+                             "(b) stands in for (g) anny people and (i) the cctv camera when those are not run.")
     lines += people_markdown(results)
     if results["skipped"]:
         lines += ["## Skipped", ""] + [f"* ({a}) {ARMS[a]['label']}: {why}" for a, why in results["skipped"].items()]
