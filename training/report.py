@@ -189,11 +189,22 @@ def _render_configs(source: Any) -> list[dict[str, Any]]:
     return out
 
 
+def _presets_of(config: dict[str, Any]) -> list[str]:
+    """The presets a render config drew from: its ``--scene``, or each preset of a mix."""
+    if config.get("scene_weights"):
+        return list(config["scene_weights"])
+    if config.get("scene") == "mix":   # older datasets: a plain mix is every shipped preset
+        from synthgen.scene.catalog import available_presets
+
+        return list(available_presets())
+    return [str(config.get("scene"))]
+
+
 def _held_out(plan: Plan) -> dict[str, Any]:
     """Preset and seed of the people test set, and whether they differ from every pre-training dataset's."""
     test = _render_configs(plan.people_test)[0]
     pre = [c for src in plan.synth_sources.values() for c in _render_configs(src)]
-    presets = sorted({str(c.get("scene")) for c in pre})
+    presets = sorted({name for c in pre for name in _presets_of(c)})
     seeds = sorted({c.get("seed") for c in pre if c.get("seed") is not None})
     return {"preset": test.get("scene"), "seed": test.get("seed"), "pretrain_presets": presets,
             "pretrain_seeds": seeds, "preset_held_out": str(test.get("scene")) not in presets,
@@ -340,7 +351,7 @@ def people_markdown(results: dict[str, Any]) -> list[str]:
     if not rows:
         return []
     pt = results["data"].get("people_test") or {}
-    held = (f"preset `{pt.get('preset')}` ({'not ' if pt.get('preset_held_out') else '**also**'} used in "
+    held = (f"preset `{pt.get('preset')}` ({'not' if pt.get('preset_held_out') else '**also**'} used in "
             f"pre-training: {', '.join(pt.get('pretrain_presets') or []) or '-'}), seed {pt.get('seed')} "
             f"({'differs from' if pt.get('seed_held_out') else '**equals one of**'} the pre-training seeds)")
     lines = ["## People-level errors on the held-out synthgen crowd test set", "",

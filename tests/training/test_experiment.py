@@ -221,3 +221,13 @@ def test_transfer_ablation_arms(exp_data, tmp_path, capsys):
         assert main(_argv(exp_data, tmp_path / "run2", *bad)) == 2
         assert msg in capsys.readouterr().err
     assert not (tmp_path / "run2").exists()
+
+
+def test_held_out_presets_expand_a_mix():
+    # a mix pre-training set holds every preset it drew from: station_square inside a mix is not held out
+    from training.report import _presets_of
+
+    assert _presets_of({"scene": "mix", "scene_weights": {"plaza": 1.0, "station_square": 0.5}}) == \
+        ["plaza", "station_square"]
+    assert "station_square" in _presets_of({"scene": "mix"})
+    assert _presets_of({"scene": "indoor_room"}) == ["indoor_room"]
