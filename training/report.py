@@ -306,7 +306,7 @@ def _paired_table(results: dict[str, Any], name: str, align: str, key: str = "pa
             cells.append(f"{x['diff']:+.3f}{ci} **{x['verdict']}**" if x["verdict"] != "within CI"
                          else f"{x['diff']:+.3f}{ci} within CI")
         change = f" ({c['change']})" if "change" in c else ""
-        lines.append(f"| ({arm}) vs ({c.get('ref', 'a')}){change}, {c['n_seeds']} seeds | " + " | ".join(cells)
+        lines.append(f"| ({arm}) vs ({c.get('ref', 'a')}){change}, {c['n_seeds']} seed{'s' if c['n_seeds'] != 1 else ''} | " + " | ".join(cells)
                      + " |")
     return lines
 
