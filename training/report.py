@@ -306,8 +306,8 @@ def _paired_table(results: dict[str, Any], name: str, align: str, key: str = "pa
             cells.append(f"{x['diff']:+.3f}{ci} **{x['verdict']}**" if x["verdict"] != "within CI"
                          else f"{x['diff']:+.3f}{ci} within CI")
         change = f" ({c['change']})" if "change" in c else ""
-        lines.append(f"| ({arm}) vs ({c.get('ref', 'a')}){change}, {c['n_seeds']} seed{'s' if c['n_seeds'] != 1 else ''} | " + " | ".join(cells)
-                     + " |")
+        seeds = f"{c['n_seeds']} seed{'s' if c['n_seeds'] != 1 else ''}"
+        lines.append(f"| ({arm}) vs ({c.get('ref', 'a')}){change}, {seeds} | " + " | ".join(cells) + " |")
     return lines
 
 
