@@ -193,7 +193,7 @@ def _presets_of(config: dict[str, Any]) -> list[str]:
     """The presets a render config drew from: its ``--scene``, or each preset of a mix."""
     if config.get("scene_weights"):
         return list(config["scene_weights"])
-    if config.get("scene") == "mix":   # older datasets: a plain mix is every shipped preset
+    if config.get("scene") == "mix":   # a header without weights (synthgen always writes them): every shipped preset
         from synthgen.scene.catalog import available_presets
 
         return list(available_presets())
