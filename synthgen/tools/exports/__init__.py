@@ -43,6 +43,8 @@ EXPORTERS: dict[str, Exporter] = {e.name: e for e in (
     Exporter("webdataset", "synthgen.tools.exports.webdataset", "WebDataset tar shards of all passes",
              ("webdataset",)),
     Exporter("mot", "synthgen.tools.exports.mot", "MOTChallenge gt.txt + seqinfo.ini per sequence"),
+    Exporter("people", "synthgen.tools.exports.people",
+             "people-v1 JSON: person boxes with metric centres, images and depth (docs/format.md)"),
 )}
 
 
@@ -50,7 +52,7 @@ EXPORTERS: dict[str, Exporter] = {e.name: e for e in (
 class ExportOptions:
     """Options shared by the exporters (each uses the ones it needs)."""
 
-    images: str = "copy"        # coco, kitti-depth, mot: copy | symlink | hardlink
+    images: str = "copy"        # coco, kitti-depth, mot, people: copy | symlink | hardlink
     shard_size: int = 1000      # webdataset: samples per shard
     progress: bool = False
 
