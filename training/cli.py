@@ -140,9 +140,12 @@ def run_train(args: argparse.Namespace) -> int:
 
 def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Arguments of ``evaluate``."""
-    parser.add_argument("--checkpoint", required=True, help="checkpoint .pt (e.g. RUN/checkpoints/latest.pt)")
+    parser.add_argument("--checkpoint", default=None,
+                        help="checkpoint .pt (e.g. RUN/checkpoints/latest.pt); required except for people-v1 "
+                             "data with --prediction oracle|constant")
     parser.add_argument("--data", required=True,
-                        help="dataset: synthgen folder, NYU labeled .mat, RGB/depth pair folder, nyu2_mini")
+                        help="dataset: synthgen folder, NYU labeled .mat, RGB/depth pair folder, nyu2_mini, or a "
+                             "people-v1 file (person boxes with metric centres, e.g. street_people/people.json)")
     parser.add_argument("--out", default=None, help="write the metrics as JSON to this file")
     parser.add_argument("--mask", choices=("roi", "ones"), default="roi",
                         help="gate input: the ROI mask (default) or all ones (as for real photos)")
@@ -162,11 +165,30 @@ def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
     parser.add_argument("--device", default=None, choices=("cpu", "cuda", "auto"), help="override the device")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_data_args(parser, "test")
+    _add_people_eval_args(parser)
     return parser
+
+
+def _add_people_eval_args(parser: argparse.ArgumentParser) -> None:
+    from .eval.people_cli import add_people_args
+
+    add_people_args(parser)
+
+
+def _run_people_evaluate(args: argparse.Namespace) -> int | None:
+    """The people-v1 evaluation when ``--data`` is people-v1 data, else None."""
+    from .eval.people_cli import run_people_evaluation, wants_people
+
+    return run_people_evaluation(args) if wants_people(args) else None
 
 
 def run_evaluate(args: argparse.Namespace) -> int:
     """Run ``evaluate``: print a metrics table, optionally save JSON; returns 0."""
+    people = _run_people_evaluate(args)
+    if people is not None:
+        return people
+    if args.checkpoint is None:
+        raise UsageError("--checkpoint is required")
     if not Path(args.checkpoint).is_file():
         raise UsageError(f"checkpoint {args.checkpoint}: no such file")
     _check_data_path(args.data)

@@ -12,8 +12,10 @@ camera), ``sequence``, ``frame``, ``timestamp_s``.  Per person with a ``bbox`` (
 the frame):
 
 * ``id``: the synthgen person id (stable within the sequence, so it is a track);
-* ``bbox``: the visible instance mask's extent ``[x0, y0, x1, y1]`` (x1, y1 exclusive, as in
-  the metadata) -- boxes only, no masks, as a detector would give;
+* ``bbox``: the visible instance mask's extent as continuous pixel coordinates, the metadata's
+  ``[x0, y0, x1, y1]`` (x1, y1 exclusive pixel indices) minus 0.5: pixel ``i`` covers
+  ``[i - 0.5, i + 0.5]`` (pixel centres at integers), so the box centre is the mask extent's
+  centre -- boxes only, no masks, as a detector would give;
 * ``centre_cam``: the centre of the body's 3D box, ``position + [0, 0, height / 2]`` in world
   coordinates mapped to the camera, i.e. the same point as ``street_people``'s centre of the 3D
   label box;
@@ -47,7 +49,8 @@ def person_records(meta: dict) -> list[dict]:
                  "visible_pixels": int(p.get("visible_pixels", 0))}
         if p.get("visible_fraction") is not None:
             extra["visible_fraction"] = float(p["visible_fraction"])
-        out.append(people_v1.person_record(int(p["id"]), p["bbox"], centre, pos[:2], **extra))
+        edges = np.asarray(p["bbox"], dtype=np.float64) - 0.5
+        out.append(people_v1.person_record(int(p["id"]), edges, centre, pos[:2], **extra))
     return out
 
 
