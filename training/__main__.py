@@ -1,4 +1,4 @@
-"""``python -m training train|evaluate|predict|experiment ...``"""
+"""``python -m training train|evaluate|predict|experiment|localize ...``"""
 
 import sys
 

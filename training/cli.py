@@ -351,6 +351,22 @@ def run_experiment(args: argparse.Namespace) -> int:
     return run_transfer_cli(args)
 
 
+# ----------------------------------------------------------------------------- localize
+
+def add_localize_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Arguments of ``localize`` (:mod:`training.localize.cli`)."""
+    from .localize.cli import add_localize_args as add
+
+    return add(parser)
+
+
+def run_localize(args: argparse.Namespace) -> int:
+    """Run ``localize``: tracks, scene record and top-down map; returns 0."""
+    from .localize.cli import run_localize as run
+
+    return run(args)
+
+
 # ----------------------------------------------------------------------------- main
 
 COMMANDS = {
@@ -358,6 +374,8 @@ COMMANDS = {
     "evaluate": (add_evaluate_args, run_evaluate, "depth metrics of a checkpoint on a synthgen dataset"),
     "predict": (add_predict_args, run_predict, "predict metric depth (EXR + PNG) for images"),
     "experiment": (add_experiment_args, run_experiment, "run a training experiment (transfer)"),
+    "localize": (add_localize_args, run_localize,
+                 "place people from boxes and depth on the ground plane: tracks, scene record, top-down map"),
 }
 
 

@@ -295,17 +295,24 @@ def load_people(path: str | os.PathLike) -> PeopleFile:
 
 
 def read_depth(frame: PeopleFrame) -> np.ndarray:
-    """The frame's true depth as (H, W) float32 metres, NaN where there is no measurement.
+    """The frame's true depth as (H, W) float32 metres, NaN where there is no measurement
+    (:func:`read_depth_file` of its ``depth`` with its ``depth_scale``)."""
+    if frame.depth is None:
+        raise DataError(f"people-v1 frame {frame.name}: has no 'depth' file")
+    return read_depth_file(frame.depth, frame.depth_scale, (frame.height, frame.width))
 
-    ``.exr`` (channel ``Z``, inf = sky -> NaN), ``.npy`` (float metres) or an integer PNG times
-    ``depth_scale`` (0 = no measurement).  Raises :class:`DataError` when the frame has no depth,
-    the file is unreadable or its size differs from the frame's.
+
+def read_depth_file(path: str | os.PathLike, depth_scale: float = DEFAULT_PNG_DEPTH_SCALE,
+                    shape: tuple[int, int] | None = None) -> np.ndarray:
+    """A depth map file as (H, W) float32 metres, NaN where there is no measurement.
+
+    ``.exr`` (channel ``Z``, inf = sky), ``.npy`` (float metres) or an integer PNG times
+    ``depth_scale`` (0 = no measurement).  Raises :class:`DataError` when the file is missing,
+    unreadable or not of ``shape`` (H, W).
     """
     from synthgen.dataset import format as fmt
 
-    if frame.depth is None:
-        raise DataError(f"people-v1 frame {frame.name}: has no 'depth' file")
-    path = frame.depth
+    path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".exr":
         depth = fmt.read_depth_exr(path).astype(np.float32)
@@ -319,13 +326,12 @@ def read_depth(frame: PeopleFrame) -> np.ndarray:
         raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED) if path.is_file() else None
         if raw is None or raw.ndim != 2:
             raise DataError(f"{path}: missing or not a single-channel PNG")
-        depth = raw.astype(np.float32) * np.float32(frame.depth_scale)
+        depth = raw.astype(np.float32) * np.float32(depth_scale)
         depth[raw == 0] = np.nan
     else:
         raise DataError(f"{path}: depth must be .exr, .npy or .png, got {suffix or 'no suffix'}")
-    if depth.shape != (frame.height, frame.width):
-        raise DataError(f"{path}: size {depth.shape[1]}x{depth.shape[0]}, the frame says "
-                        f"{frame.width}x{frame.height}")
+    if shape is not None and depth.shape != tuple(shape):
+        raise DataError(f"{path}: size {depth.shape[1]}x{depth.shape[0]}, expected {shape[1]}x{shape[0]}")
     depth[~np.isfinite(depth) | (depth <= 0)] = np.nan
     return depth
 

@@ -67,7 +67,7 @@ class Estimator:
             raise ValueError(f"offset {self.offset_m}: must be a finite number of metres, |offset| < 2")
 
 
-def _span(lo: float, hi: float, frac: float, size: int) -> tuple[int, int]:
+def central_span(lo: float, hi: float, frac: float, size: int) -> tuple[int, int]:
     """Inclusive integer pixel range of the central ``frac`` of ``[lo, hi]``, clipped to ``[0, size)``."""
     m = (1.0 - frac) / 2.0 * (hi - lo)
     a, b = math.ceil(lo + m), math.floor(hi - m)
@@ -82,8 +82,8 @@ def person_depth(depth: np.ndarray, bbox: Sequence[float], estimator: Estimator 
     x0, y0, x1, y1 = (float(v) for v in bbox)
     band = 1.0 if estimator.statistic == "box-median" else estimator.band
     for frac in (band, 1.0):
-        c0, c1 = _span(x0, x1, frac, W)
-        r0, r1 = _span(y0, y1, frac, H)
+        c0, c1 = central_span(x0, x1, frac, W)
+        r0, r1 = central_span(y0, y1, frac, H)
         if c1 < c0 or r1 < r0:
             return math.nan
         vals = depth[r0:r1 + 1, c0:c1 + 1].ravel()
