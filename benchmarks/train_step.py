@@ -49,10 +49,11 @@ def main(argv: list[str] | None = None) -> int:
         torch.set_num_threads(args.threads)
 
     from training.config import load_config
-    from training.data import DepthDataset, SynthgenSource, collate
+    from training.data.dataset import DepthDataset, collate
+    from training.data.synthgen import SynthgenSource
     from training.encoding import DepthEncoding
-    from training.fake import write_fake_dataset
-    from training.models import Pix2PixModel
+    from training.testing import write_fake_dataset
+    from training.model.pix2pix import Pix2PixModel
 
     tmp = None
     if args.data is None:

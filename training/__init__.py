@@ -1,26 +1,23 @@
 """Depth cGAN training for synthgen datasets: pix2pix with ROI attention masks.
 
 Importing ``training`` (and ``training.config``, ``training.cli``,
-``training.encoding``, ``training.metrics``, ``training.checkpoints``,
-``training.finetune``, ``training.people``) does not import torch; ``training.networks``, ``models``,
-``data``, ``realdata``, ``train``, ``inference`` and ``experiment`` do.
+``training.encoding``, ``training.eval.metrics``, ``training.eval.people``,
+``training.model.checkpoints``, ``training.model.finetune`` and the numpy-only
+modules of ``training.data``) does not import torch; ``training.model.networks``,
+``training.model.pix2pix``, ``training.data.dataset``, ``training.train``,
+``training.eval.inference`` and ``training.experiment.run`` do.
 
-Modules
--------
-config     TrainConfig (typed, flat) and the TOML loader
-encoding   DepthEncoding: metres <-> [-1, 1] (linear / log), remap
-metrics    Eigen / KITTI depth metrics, alignments (median, MiDaS lsq), bootstrap CIs (numpy)
-networks   U-Net generator, PatchGAN discriminator, ROI-gated first conv
-models     Pix2PixModel (set_input / optimize_parameters / save / load)
-checkpoints checkpoint files: save (atomic), read, latest_checkpoint, peek_config
-data       DepthSample, SampleSource, SynthgenSource, DepthDataset (incl. temporal stacks)
-realdata   real RGB-D sources: NYU v2 labeled .mat (h5py) or folder, outdoor LiDAR, pair folders, nyu2_mini
-people     people-level evaluation: per-person depth and ground-plane position errors
-finetune   --init-from: architecture check, depth-range remap, loading pre-trained weights
-train      the resumable training loop (also fine-tuning)
-inference  Predictor, evaluate
-experiment the transfer-learning experiment (arms, budgets, resume, statistics, report)
-cli        add_*_args / run_* for train, evaluate, predict, experiment
+Layers (bottom to top; a module imports only from its own layer or lower ones,
+``data`` and ``model`` never from each other; see docs/architecture.md)
+---------------------------------------------------------------------------
+config, encoding, viz  TrainConfig and the TOML loader; DepthEncoding (metres <-> [-1, 1]); pictures
+data/        the data kinds (registry: one module per source), DepthSample, DepthDataset
+model/       networks, Pix2PixModel, checkpoint files, fine-tuning surgery (--init-from)
+eval/        depth metrics and bootstrap CIs, people-level errors, Predictor and evaluate
+train        the resumable training loop (also fine-tuning)
+experiment/  the transfer-learning experiment: plan, run, report
+cli          add_*_args / run_* for train, evaluate, predict, experiment (COMMANDS)
+testing      test support: tiny fake synthgen datasets (for tests and benchmarks only)
 
 Errors are those of :mod:`synthgen.errors`: bad input raises ``UsageError``, a
 corrupt or foreign file (checkpoint, image, ``.mat``) ``DataError``; both exit 2.

@@ -19,22 +19,21 @@ from typing import Any, Sequence
 
 from synthgen.errors import DataError, SynthgenError, UsageError
 
+from .data.checks import DEPTH_FORMATS, SPLITS
+from .data.registry import DATA_KINDS, default_split, detect_kind, open_source
 
 # ----------------------------------------------------------------------------- train
 
-DATA_KINDS = ("auto", "synthgen", "nyu-mat", "nyu-labeled", "lidar", "pairs", "nyu-mini")
-DEPTH_FORMATS = ("mm", "tum", "kitti", "float")
 
-
-def _add_data_args(parser: argparse.ArgumentParser, default_split: str) -> None:
+def _add_data_args(parser: argparse.ArgumentParser, purpose: str) -> None:
     parser.add_argument("--data-kind", choices=DATA_KINDS, default="auto",
                         help="synthgen folder, NYU labeled .mat, nyu_v2_labeled folder (nyu-labeled), "
                              "outdoor_lidar folder (lidar), folder of RGB/depth pairs, or nyu2_mini "
                              "(default: auto-detect by path)")
-    parser.add_argument("--split", choices=("train", "test", "all"), default=None,
+    parser.add_argument("--split", choices=SPLITS, default=None,
                         help=f"nyu-mat / nyu-labeled: official 795/654 split; nyu-mini: ids 0-5 train / 6-9 test; "
                              f"lidar: DDAD scene 01 train / scene 02 + KITTI test "
-                             f"(default: {default_split} for nyu-mat, nyu-labeled, nyu-mini; all otherwise)")
+                             f"(default: {purpose} for nyu-mat, nyu-labeled, nyu-mini; all otherwise)")
     parser.add_argument("--splits", default=None, metavar="SPLITS_MAT",
                         help="nyu-mat: splits.mat (default: next to the .mat)")
     parser.add_argument("--rgb-pattern", default=None,
@@ -46,12 +45,10 @@ def _add_data_args(parser: argparse.ArgumentParser, default_split: str) -> None:
                              "0 = invalid (default mm)")
 
 
-def _data_kwargs(args: argparse.Namespace, default_split: str) -> dict[str, Any]:
+def _data_kwargs(args: argparse.Namespace, purpose: str) -> dict[str, Any]:
     """``data_kind``, ``split`` and ``data_options`` for :func:`training.train.train` / ``open_source``."""
-    from .realdata import detect_kind
-
     kind = args.data_kind if args.data_kind != "auto" else detect_kind(args.data)
-    split = args.split if args.split is not None else (default_split if kind in ("nyu-mat", "nyu-labeled", "nyu-mini") else None)
+    split = args.split if args.split is not None else default_split(kind, purpose)
     options = {"rgb_pattern": args.rgb_pattern, "depth_pattern": args.depth_pattern,
                "depth_format": args.depth_format, "splits_path": args.splits}
     return {"data_kind": kind, "split": split, "data_options": options}
@@ -103,14 +100,14 @@ def _train_config(args: argparse.Namespace) -> Any:
         if getattr(args, arg, None) is not None:
             overrides[key] = getattr(args, arg)
     if args.resume and args.config is None:
-        from .checkpoints import latest_checkpoint, peek_config
+        from .model.checkpoints import latest_checkpoint, peek_config
 
         ckpt = latest_checkpoint(args.out)
         if not ckpt.is_file():
             raise UsageError(f"--resume: {ckpt} does not exist (nothing to resume)")
         return peek_config(ckpt).replace(**overrides)
     if getattr(args, "init_from", None) is not None and args.config is None:
-        from .finetune import base_config_from
+        from .model.finetune import base_config_from
 
         if not Path(args.init_from).is_file():
             raise UsageError(f"--init-from {args.init_from}: no such file")
@@ -175,9 +172,8 @@ def run_evaluate(args: argparse.Namespace) -> int:
     data = _data_kwargs(args, "test")
     from synthgen.dataset.format import write_json
 
-    from .inference import Predictor, evaluate
-    from .metrics import format_table, json_safe
-    from .realdata import open_source
+    from .eval.inference import Predictor, evaluate
+    from .eval.metrics import format_table, json_safe
 
     if args.median_scaling and args.align not in (None, "median"):
         raise UsageError(f"--median-scaling with --align {args.align}: give one of them")
@@ -192,8 +188,8 @@ def run_evaluate(args: argparse.Namespace) -> int:
         raise UsageError(f"--limit {args.limit}: must be >= 1")
     source = open_source(args.data, data["data_kind"], data["split"], **data["data_options"])
     max_depth = args.max_depth
-    if max_depth is None and data["data_kind"] == "lidar":
-        max_depth = float(source.default_max_depth)  # 80 m: the KITTI cap, not the model's range
+    if max_depth is None and getattr(source, "evaluation_max_depth", None) is not None:
+        max_depth = float(source.evaluation_max_depth)  # lidar: 80 m, the KITTI cap, not the model's range
     predictor = Predictor(args.checkpoint, device=args.device)
     result = evaluate(predictor, source, args.mask, eigen_crop=args.eigen_crop, min_depth=args.min_depth,
                       max_depth=max_depth, limit=args.limit, progress=not args.no_progress,
@@ -209,7 +205,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
             print(f"align {a}:")
         print(format_table(r["metrics"]))
     if args.people:
-        from .people import people_table
+        from .eval.people import people_table
 
         p = result["people"]
         print(f"people ({p['count']} visible, align {p['align']}; errors in metres, depth rel unitless):")
@@ -235,7 +231,7 @@ def run_predict(args: argparse.Namespace) -> int:
     """Run ``predict``: one EXR (metres) and one colourized PNG per image; returns 0."""
     if not Path(args.checkpoint).is_file():
         raise UsageError(f"checkpoint {args.checkpoint}: no such file")
-    from .inference import output_stems, read_image
+    from .eval.inference import output_stems, read_image
 
     images = []
     for p in args.images:  # read everything first: nothing is written if one input is bad
@@ -250,7 +246,7 @@ def run_predict(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {out}: exists and is not a directory")
     from synthgen.dataset.format import write_depth_exr, write_png
 
-    from .inference import Predictor
+    from .eval.inference import Predictor
     from .viz import colourize_depth
 
     predictor = Predictor(args.checkpoint, device=args.device)
@@ -324,7 +320,7 @@ def run_experiment(args: argparse.Namespace) -> int:
 
     # OpenMP spin-waiting makes torch 5-10x slower on a CPU shared with other jobs (docs/training.md)
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-    from .experiment import run_transfer_cli
+    from .experiment.run import run_transfer_cli
 
     return run_transfer_cli(args)
 

@@ -1,4 +1,8 @@
-"""Tiny fake synthgen datasets for tests, demos and benchmarks (written by ``synthgen.testing``).
+"""Test support: tiny fake synthgen datasets for tests and benchmarks (written with ``synthgen.testing``).
+
+Like :mod:`synthgen.testing`, this module is for tests, benchmarks and demos
+only: no other module of ``training`` imports it (``tests/unit/test_architecture.py``
+checks that).
 
 Each frame shows a ground plane under a sky band with a few box "people"; its
 depth is a smooth, learnable function of the image (colour encodes distance),

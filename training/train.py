@@ -5,7 +5,7 @@ Run folder layout::
     RUN/losses.csv                    epoch, step, losses, learning rates (one row per log_every steps)
     RUN/losses.png                    loss curves (redrawn every epoch)
     RUN/samples/epoch_NNNN.png        RGB | GT depth | predicted depth | ROI, one row per sample frame
-    RUN/checkpoints/latest.pt         full state, written atomically (training.checkpoints)
+    RUN/checkpoints/latest.pt         full state, written atomically (training.model.checkpoints)
     RUN/checkpoints/epoch_NNNN.pt     every save_epoch_freq epochs
     RUN/config.json                   the resolved config and depth encoding
 
@@ -34,14 +34,14 @@ from torch.utils.data import DataLoader
 from synthgen.dataset.format import write_json, write_png, write_text
 from synthgen.errors import UsageError
 
-from .checkpoints import checkpoint_config, latest_checkpoint, read_checkpoint
 from .config import TrainConfig
-from .data import DepthDataset, collate, epoch_batches
+from .data.dataset import DepthDataset, collate, epoch_batches
+from .data.registry import open_source
 from .encoding import DepthEncoding
-from .finetune import finetune_config, load_pretrained
-from .metrics import json_safe
-from .models import Pix2PixModel
-from .realdata import open_source
+from .eval.metrics import json_safe
+from .model.checkpoints import checkpoint_config, latest_checkpoint, read_checkpoint
+from .model.finetune import finetune_config, load_pretrained
+from .model.pix2pix import Pix2PixModel
 from .viz import colourize_depth, make_grid, mask_to_rgb, plot_losses
 
 #: Fields that may differ between a checkpoint's config and a resumed run (they
@@ -173,12 +173,12 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
     init_from : path-like, optional
         Fine-tune: start the generator (and with ``init_discriminator`` the
         discriminator) from this checkpoint, with new optimizers and schedulers
-        (see :mod:`training.finetune`).  Not with ``resume``.
+        (see :mod:`training.model.finetune`).  Not with ``resume``.
     remap_output : {"affine", "keep"}
         How the checkpoint's depth encoding is carried over to this run's.
     data_options : dict, optional
         ``rgb_pattern``, ``depth_pattern``, ``depth_format``, ``splits_path`` for
-        :func:`training.realdata.open_source`.
+        :func:`training.data.registry.open_source`.
     out : path-like
         Run folder (created).  Without ``resume`` it must not already hold a run.
     resume : bool

@@ -20,7 +20,7 @@ if torch is not None:
 @pytest.fixture(scope="session")
 def fake_data(tmp_path_factory):
     """4 frames, 64 x 64, roi_max_depth 20 m (sky +inf at the top, far ground out of ROI)."""
-    from training.fake import write_fake_dataset
+    from training.testing import write_fake_dataset
 
     return write_fake_dataset(tmp_path_factory.mktemp("fake4") / "data", n_frames=4, height=64, width=64)
 
@@ -28,7 +28,7 @@ def fake_data(tmp_path_factory):
 @pytest.fixture(scope="session")
 def fake_data8(tmp_path_factory):
     """8 frames of 48 x 64 (4:3, like CCTV) over two sequences."""
-    from training.fake import write_fake_dataset
+    from training.testing import write_fake_dataset
 
     return write_fake_dataset(tmp_path_factory.mktemp("fake8") / "data", n_frames=8, height=48, width=64,
                               n_sequences=2, seed=1)

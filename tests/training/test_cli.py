@@ -76,7 +76,7 @@ def test_errors_are_synthgen_errors(tmp_path):
         load_config("tiny", bogus=1)
     assert not isinstance(e.value, SystemExit) and e.value.exit_code == 2
     pytest.importorskip("torch")
-    from training.checkpoints import peek_config, read_checkpoint
+    from training.model.checkpoints import peek_config, read_checkpoint
 
     junk = tmp_path / "junk.pt"
     junk.write_bytes(b"not a checkpoint")
@@ -88,8 +88,11 @@ def test_errors_are_synthgen_errors(tmp_path):
 
 
 def test_torch_free_imports():
-    code = ("import sys, synthgen, training, training.cli, training.config, training.metrics, training.encoding,"
-            " training.checkpoints, training.finetune;"
+    code = ("import sys, synthgen, training, training.cli, training.config, training.eval.metrics, training.encoding,"
+            " training.eval.people, training.model.checkpoints, training.model.finetune, training.data.registry,"
+            " training.data.checks, training.data.decode, training.data.overlap, training.data.resize,"
+            " training.data.sample;"
+            "[training.data.registry.source_class(k) for k in training.data.registry.SOURCES];"
             "import argparse; training.cli.build_parser(); assert 'torch' not in sys.modules, 'torch imported'")
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

@@ -7,8 +7,10 @@ torch = pytest.importorskip("torch")
 
 from synthgen import open_dataset  # noqa: E402
 
-from training.data import (DepthDataset, DepthSample, SynthgenSource, epoch_batches,  # noqa: E402
-                           resize_sample)
+from training.data.dataset import DepthDataset, epoch_batches  # noqa: E402
+from training.data.resize import resize_sample  # noqa: E402
+from training.data.sample import DepthSample  # noqa: E402
+from training.data.synthgen import SynthgenSource  # noqa: E402
 from training.encoding import DepthEncoding  # noqa: E402
 from synthgen.errors import UsageError  # noqa: E402
 

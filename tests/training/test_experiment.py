@@ -14,7 +14,7 @@ from training.cli import main  # noqa: E402
 @pytest.fixture(scope="module")
 def exp_data(tmp_path_factory):
     """Outdoor and indoor fake synthgen datasets, and a 10-pair nyu2_mini look-alike (uint16 mm)."""
-    from training.fake import fake_frame, write_fake_dataset
+    from training.testing import fake_frame, write_fake_dataset
 
     root = tmp_path_factory.mktemp("exp")
     write_fake_dataset(root / "outdoor", n_frames=8, height=48, width=64, n_sequences=2, seed=1)
@@ -121,7 +121,7 @@ def test_transfer_bad_input(exp_data, tmp_path, capsys):
 
 def _fake_nyu_labeled(root, n=30, test=(0, 1, 8, 13, 14, 15, 16, 17, 20, 27)):
     """An nyu_v2_labeled look-alike: image_i.jpg, depth_i.png (mm), train.txt / test.txt (0-based)."""
-    from training.fake import fake_frame
+    from training.testing import fake_frame
 
     root.mkdir()
     rng = np.random.default_rng(3)
@@ -141,7 +141,7 @@ def _mtimes(folder):
 
 def test_transfer_resume_skips_finished_runs(exp_data, tmp_path, capsys):
     """Interrupt (a fine-tuning without done.json), then --resume: finished runs are not retrained."""
-    from training.fake import write_crowd_dataset
+    from training.testing import write_crowd_dataset
 
     people = write_crowd_dataset(tmp_path / "crowd_test", n_frames=2, height=48, width=64, seed=5, n_people=4)
     out = tmp_path / "run"
@@ -225,7 +225,7 @@ def test_transfer_ablation_arms(exp_data, tmp_path, capsys):
 
 def test_held_out_presets_expand_a_mix():
     # a mix pre-training set holds every preset it drew from: station_square inside a mix is not held out
-    from training.report import _presets_of
+    from training.experiment.report import _presets_of
 
     assert _presets_of({"scene": "mix", "scene_weights": {"plaza": 1.0, "station_square": 0.5}}) == \
         ["plaza", "station_square"]

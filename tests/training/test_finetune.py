@@ -7,14 +7,15 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from synthgen.errors import UsageError  # noqa: E402
-from training.checkpoints import read_checkpoint  # noqa: E402
+from training.model.checkpoints import read_checkpoint  # noqa: E402
 from training.cli import main  # noqa: E402
 from training.config import load_config  # noqa: E402
-from training.data import DepthDataset, SynthgenSource  # noqa: E402
+from training.data.dataset import DepthDataset  # noqa: E402
+from training.data.synthgen import SynthgenSource  # noqa: E402
 from training.encoding import DepthEncoding  # noqa: E402
-from training.finetune import finetune_config, load_pretrained, output_affine  # noqa: E402
-from training.inference import Predictor  # noqa: E402
-from training.models import Pix2PixModel  # noqa: E402
+from training.model.finetune import finetune_config, load_pretrained, output_affine  # noqa: E402
+from training.eval.inference import Predictor  # noqa: E402
+from training.model.pix2pix import Pix2PixModel  # noqa: E402
 from training.train import train  # noqa: E402
 
 
@@ -27,7 +28,7 @@ def _cfg(**over):
 @pytest.fixture(scope="module")
 def real_pairs(tmp_path_factory):
     """6 NYU-like pairs (uint16 mm, 48 x 64), a few invalid zeros."""
-    from training.fake import fake_frame
+    from training.testing import fake_frame
 
     root = tmp_path_factory.mktemp("pairs")
     rng = np.random.default_rng(5)
@@ -143,7 +144,7 @@ def test_temporal_inputs_and_model(fake_data8, real_pairs, tmp_path):
         it, plain = aug[(e, i2)], item
         if not torch.equal(it["rgb"], plain["rgb"]):
             torch.testing.assert_close(it["rgb_in"], plain["rgb_in"].flip(-1))
-    from training.realdata import PairSource
+    from training.data.pairs import PairSource
 
     real = DepthDataset(PairSource(real_pairs), 32, DepthEncoding("linear", 10.0), temporal_frames=2)[0]
     torch.testing.assert_close(real["rgb_in"], real["rgb"].repeat(3, 1, 1))  # no sequences: repeated
@@ -160,8 +161,7 @@ def test_temporal_inputs_and_model(fake_data8, real_pairs, tmp_path):
 
 def test_evaluate_feeds_the_gate_the_training_mask(fake_data, tmp_path):
     """max_depth (10 m) < roi_max_depth (20 m): the gate gets valid & <= 10 m, as in training."""
-    from training.data import SynthgenSource
-    from training.inference import evaluate
+    from training.eval.inference import evaluate
 
     r = train(_cfg(max_depth=10.0), fake_data, tmp_path / "run", progress=False)
     pred, seen = Predictor(r.checkpoint), []

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from training.metrics import (METRIC_NAMES, MetricAccumulator, compute_metrics, eigen_crop_box, eigen_crop_mask,
+from training.eval.metrics import (METRIC_NAMES, MetricAccumulator, compute_metrics, eigen_crop_box, eigen_crop_mask,
                               format_table)
 
 GT = np.array([[1.0, 2.0], [4.0, 8.0]])
@@ -86,7 +86,7 @@ def test_per_image_average_and_empty_images():
 
 
 def test_alignments_recover_scale_and_shift():
-    from training.metrics import align_prediction, bootstrap_ci
+    from training.eval.metrics import align_prediction, bootstrap_ci
 
     rng = np.random.default_rng(0)
     g = rng.uniform(1.0, 9.0, 500)

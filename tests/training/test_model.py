@@ -6,10 +6,11 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from training.config import load_config  # noqa: E402
-from training.data import DepthDataset, SynthgenSource, collate  # noqa: E402
+from training.data.dataset import DepthDataset, collate  # noqa: E402
+from training.data.synthgen import SynthgenSource  # noqa: E402
 from training.encoding import DepthEncoding  # noqa: E402
-from training.metrics import compute_metrics  # noqa: E402
-from training.models import Pix2PixModel, linear_decay, masked_l1  # noqa: E402
+from training.eval.metrics import compute_metrics  # noqa: E402
+from training.model.pix2pix import Pix2PixModel, linear_decay, masked_l1  # noqa: E402
 from training.train import seed_everything  # noqa: E402
 
 

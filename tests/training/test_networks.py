@@ -6,7 +6,7 @@ torch = pytest.importorskip("torch")
 
 from torch import nn  # noqa: E402
 
-from training.networks import NLayerDiscriminator, RoiGatedConv, UnetGenerator  # noqa: E402
+from training.model.networks import NLayerDiscriminator, RoiGatedConv, UnetGenerator  # noqa: E402
 
 
 @pytest.mark.parametrize("size,downs,patch", [(128, 7, 14), (256, 8, 30)])

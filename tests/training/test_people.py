@@ -5,22 +5,22 @@ import json
 import numpy as np
 import pytest
 
-from training.people import (person_errors, people_table, scale_intrinsics, summarize_people,
-                             synthgen_frame_labels)
+from training.data.synthgen import synthgen_frame_labels
+from training.eval.people import person_errors, people_table, scale_intrinsics, summarize_people
 
 CCTV_DIST = (-0.22, 0.05, 0.001, -0.0015, 0.0)
 
 
 @pytest.fixture(scope="module", params=[None, CCTV_DIST], ids=["clean", "cctv"])
 def crowd(request, tmp_path_factory):
-    from training.fake import write_crowd_dataset
+    from training.testing import write_crowd_dataset
 
     return write_crowd_dataset(tmp_path_factory.mktemp("crowd") / "data", n_frames=3, height=240, width=320,
                                seed=3, n_people=8, dist=request.param), request.param
 
 
 def _oracle_rows(root, align="none", scale=1.0):
-    from training.data import SynthgenSource
+    from training.data.synthgen import SynthgenSource
 
     src = SynthgenSource(root)
     rows = []
@@ -67,7 +67,7 @@ def test_without_distortion_correction_cctv_is_off(crowd):
     root, dist = crowd
     if dist is None:
         pytest.skip("clean camera")
-    from training.data import SynthgenSource
+    from training.data.synthgen import SynthgenSource
 
     src = SynthgenSource(root)
     rows = []
@@ -83,7 +83,7 @@ def test_prediction_at_model_resolution_is_resized():
     """A (constant) prediction at another size is brought to the label size; K scaling matches cv2.resize."""
     import cv2
 
-    from training.fake import crowd_frame
+    from training.testing import crowd_frame
 
     rgb, depth, instance, meta = crowd_frame(120, 160, np.random.default_rng(1), n_people=4)
     small = np.full((32, 32), 7.0, np.float32)

@@ -6,11 +6,14 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
-from training.data import DepthDataset  # noqa: E402
+from training.data.dataset import DepthDataset  # noqa: E402
 from training.encoding import DepthEncoding  # noqa: E402
 from synthgen.errors import DataError, UsageError  # noqa: E402
-from training.realdata import (NyuMatSource, PairSource, decode_depth, detect_kind, nyu_mini,  # noqa: E402
-                               open_source)
+from training.data.decode import decode_depth  # noqa: E402
+from training.data.nyu_mat import NyuMatSource  # noqa: E402
+from training.data.nyu_mini import NyuMiniSource  # noqa: E402
+from training.data.pairs import PairSource  # noqa: E402
+from training.data.registry import detect_kind, open_source  # noqa: E402
 
 H, W, N = 6, 8, 5
 
@@ -142,7 +145,7 @@ def test_nyu2_mini(nyu_mini):
 
 
 def nyu_mini_fixed(root):
-    return nyu_mini(root, "train"), nyu_mini(root, "test")
+    return NyuMiniSource(root, "train"), NyuMiniSource(root, "test")
 
 
 # ----------------------------------------------------------------------------- nyu_v2_labeled, outdoor_lidar
@@ -157,7 +160,8 @@ def _real_samples(name):
 
 
 def test_nyu_labeled_split_orientation_and_bias(tmp_path):
-    from training.realdata import NYU_LABELED_BIAS_M, NyuLabeledSource, check_no_overlap
+    from training.data.nyu_labeled import NYU_LABELED_BIAS_M, NyuLabeledSource
+    from training.data.overlap import check_no_overlap
 
     root = _real_samples("nyu_v2_labeled")
     assert detect_kind(root) == "nyu-labeled"
@@ -173,19 +177,19 @@ def test_nyu_labeled_split_orientation_and_bias(tmp_path):
     # flipped back: matches nyu2_mini (the official orientation, uint16 mm) image for image
     mini = _real_samples("nyu2_mini")
     for k in (0, 2):  # nyu2_mini image_0 = NYU 0, image_2 = NYU 8
-        m = nyu_mini(mini, "all").load(k)
+        m = NyuMiniSource(mini, "all").load(k)
         t = test.load(k)
         assert np.abs(t.rgb.astype(float) - m.rgb).mean() < 4.0
         assert abs(float(np.mean(t.depth - m.depth))) < 0.01  # unbiased after the +19.6 mm correction
         assert np.abs(t.rgb[:, ::-1].astype(float) - m.rgb).mean() > 10.0  # the stored mirror image does not match
     with pytest.raises(UsageError, match="share 4 NYU frame"):
-        check_no_overlap(nyu_mini(mini, "test"), test)
+        check_no_overlap(NyuMiniSource(mini, "test"), test)
     check_no_overlap(train, test)
-    check_no_overlap(train, nyu_mini(mini, "all"))
+    check_no_overlap(train, NyuMiniSource(mini, "all"))
 
 
 def test_lidar_sparse_and_split():
-    from training.realdata import LidarSource
+    from training.data.lidar import LidarSource
 
     root = _real_samples("outdoor_lidar")
     assert detect_kind(root) == "lidar"
@@ -206,7 +210,8 @@ def test_nyu_labeled_and_lidar_layouts(tmp_path):
     """Detection and loading on tiny look-alike folders (no real data needed)."""
     import json
 
-    from training.realdata import LidarSource, NyuLabeledSource
+    from training.data.lidar import LidarSource
+    from training.data.nyu_labeled import NyuLabeledSource
 
     nyu = tmp_path / "nyu"
     nyu.mkdir()

@@ -8,7 +8,7 @@ torch = pytest.importorskip("torch")
 
 from training.config import load_config  # noqa: E402
 from synthgen.errors import UsageError  # noqa: E402
-from training.checkpoints import latest_checkpoint  # noqa: E402
+from training.model.checkpoints import latest_checkpoint  # noqa: E402
 from training.train import train  # noqa: E402
 
 

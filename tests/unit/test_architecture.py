@@ -19,8 +19,18 @@ LAYERS = {
     "synthgen.testing": 6,
     "synthgen.cli": 7, "synthgen.__main__": 8,
     "synthgen": 2,    # the package face re-exports the dataset reader
-    "training": 9,
+    # training/ sits above all of synthgen, in layers of its own (docs/architecture.md)
+    "training.config": 9, "training.encoding": 9, "training.viz": 9,
+    "training": 9,    # the package face re-exports config and encoding
+    "training.data": 10, "training.model": 10,
+    "training.eval": 11,
+    "training.train": 12,
+    "training.experiment": 13,
+    "training.cli": 14, "training.__main__": 15,
+    "training.testing": 16,   # test support (fake datasets): imported by tests and benchmarks only
 }
+#: Parts of one layer that must not import each other either (data and model are independent).
+PEERS = ("training.data", "training.model")
 
 
 def _module_name(path: Path) -> str:
@@ -99,6 +109,20 @@ def test_imports_point_down_the_layers():
     wrong = [f"{a} (layer {_layer(a)}) imports {b} (layer {_layer(b)})"
              for a, deps in _graph().items() for b in deps if _layer(b) > _layer(a)]
     assert not wrong, "\n".join(wrong)
+
+
+def test_training_data_and_model_are_independent():
+    wrong = [f"{a} imports {b}" for a, deps in _graph().items() for b in deps
+             for pa in PEERS for pb in PEERS
+             if pa != pb and (a == pa or a.startswith(pa + ".")) and (b == pb or b.startswith(pb + "."))]
+    assert not wrong, "\n".join(wrong)
+
+
+def test_every_training_module_has_a_layer():
+    """A new module or subpackage of training/ must be placed in LAYERS, not fall back to the package face."""
+    loose = [name for name in _modules() if name.startswith("training.")
+             and not any(name == k or name.startswith(k + ".") for k in LAYERS if k != "training")]
+    assert not loose, loose
 
 
 def test_no_module_over_1000_lines():

@@ -10,9 +10,12 @@ import cv2
 import numpy as np
 import torch
 
-from .data import SampleSource, _resize_nearest, _resize_rgb, rgb_to_tensor
+from ..data.dataset import rgb_to_tensor
+from ..data.resize import resize_nearest, resize_rgb
+from ..data.sample import SampleSource
+from ..data.synthgen import synthgen_frame_labels
+from ..model.pix2pix import Pix2PixModel
 from .metrics import MetricAccumulator
-from .models import Pix2PixModel
 
 
 class Predictor:
@@ -61,15 +64,15 @@ class Predictor:
         (H, W) float32 metres in [encoding.lower, encoding.max_depth]
         """
         h, w = rgb.shape[:2]
-        x = rgb_to_tensor(_resize_rgb(rgb, self.size, self.size))[None]
+        x = rgb_to_tensor(resize_rgb(rgb, self.size, self.size))[None]
         k = self.cfg.temporal_frames
         if k > 0 and previous:
-            prev = [rgb_to_tensor(_resize_rgb(p, self.size, self.size))[None] for p in list(previous)[:k]]
+            prev = [rgb_to_tensor(resize_rgb(p, self.size, self.size))[None] for p in list(previous)[:k]]
             prev += [prev[-1]] * (k - len(prev))
             x = torch.cat([x, *prev], dim=1)
         gate = None
         if mask is not None and self.cfg.use_roi_mask:
-            m = _resize_nearest(np.asarray(mask, dtype=bool), self.size, self.size)
+            m = resize_nearest(np.asarray(mask, dtype=bool), self.size, self.size)
             gate = torch.from_numpy(m.astype(np.float32))[None, None]
         enc = self.model.predict_encoded(x, gate)[0, 0].float().cpu().numpy()
         depth = self.encoding.decode(enc)
@@ -96,12 +99,12 @@ def evaluate(predictor: Predictor, source: SampleSource, mask_mode: str = "roi",
         Evaluate only the first ``limit`` samples.
     align : str or sequence of str
         Per-image alignment(s) of the prediction before the metrics
-        (:func:`training.metrics.align_prediction`): ``none`` (metric), ``median``,
+        (:func:`training.eval.metrics.align_prediction`): ``none`` (metric), ``median``,
         ``lsq`` (MiDaS scale and shift in disparity); ``"all"`` = all three.  The
         first one fills ``metrics`` / ``per_image``; every one is in ``by_align``.
         ``median_scaling`` = True is the same as ``align="median"``.
     people : bool
-        Also the people-level evaluation (:func:`training.people.person_errors`):
+        Also the people-level evaluation (:func:`training.eval.people.person_errors`):
         synthgen data only (needs the instance pass and the frame metadata).
     people_align : str or sequence of str, optional
         Alignment(s) applied to the depth map before the people-level errors
@@ -112,7 +115,7 @@ def evaluate(predictor: Predictor, source: SampleSource, mask_mode: str = "roi",
     -------
     dict with ``metrics`` (means, ``n_images``, ``n_skipped``), ``per_image``
     (``{key: metrics}``), ``by_align`` (``{align: {metrics, per_image}}``), ``settings``
-    and, with ``people``, ``people`` (:func:`training.people.summarize_people`).
+    and, with ``people``, ``people`` (:func:`training.eval.people.summarize_people`).
     """
     from tqdm import tqdm
 
@@ -133,7 +136,7 @@ def evaluate(predictor: Predictor, source: SampleSource, mask_mode: str = "roi",
                 else list(people_align))
     persons: dict[str, list[dict[str, Any]]] = {a: [] for a in p_aligns}
     if people:
-        from .people import person_errors, synthgen_frame_labels
+        from .people import person_errors
     for i in tqdm(range(n), desc="evaluate", disable=not progress, leave=False):
         s = source.load(i)
         # the gate gets what it got in training: valid AND representable by the encoding

@@ -34,7 +34,7 @@ which keeps pixel centres aligned (OpenCV's half-pixel convention), so the
 frame's ``K`` applies unchanged.  :func:`scale_intrinsics` gives the matching
 ``K`` at another size for code that works there instead.
 
-Alignment (``align``): the per-image alignment of :mod:`training.metrics`
+Alignment (``align``): the per-image alignment of :mod:`training.eval.metrics`
 (``none``, ``median``, ``lsq``) fitted on the frame's valid (ROI) pixels and
 applied to the whole depth map before the person errors.
 """
@@ -221,24 +221,3 @@ def people_table(summary: Mapping[str, Any]) -> str:
         rows.append(row(f"visible {name}", s))
     w = [max(len(r[j]) for r in rows) for j in range(len(heads))]
     return "\n".join("  ".join(c.ljust(w[j]) if j == 0 else c.rjust(w[j]) for j, c in enumerate(r)) for r in rows)
-
-
-def synthgen_frame_labels(source: Any, index: int) -> tuple[np.ndarray, dict[str, Any]]:
-    """``(instance, meta)`` of frame ``index`` of a :class:`training.data.SynthgenSource` (or a mix of them)."""
-    from synthgen.errors import DataError, UsageError
-
-    if hasattr(source, "frame_labels"):
-        return source.frame_labels(index)
-    frames = getattr(source, "frames", None)
-    if frames is None:
-        raise UsageError(f"--people: {getattr(source, 'kind', 'this')} data has no people labels "
-                         f"(a synthgen dataset is needed)")
-    from synthgen.dataset.format import FormatError
-
-    frame = frames[index]
-    try:
-        return np.asarray(frame.instance), dict(frame.meta)
-    except FormatError as exc:
-        raise DataError(f"frame {frame.key}: {exc}") from None
-    finally:
-        frame.release()

@@ -1,6 +1,6 @@
 """The transfer experiment's plan: arms, budgets, metric lists and the validated :class:`Plan`.
 
-Everything here is checked before anything is written (see :mod:`training.experiment`).
+Everything here is checked before anything is written (see :mod:`training.experiment.run`).
 """
 
 from __future__ import annotations
@@ -168,8 +168,9 @@ def training_settings(plan: Plan) -> dict[str, Any]:
 
 def plan_from_args(args: argparse.Namespace) -> Plan:
     """Check the arguments and open every data source; :class:`UsageError` on bad input."""
-    from .data import MixSource, SynthgenSource
-    from .realdata import check_no_overlap, detect_kind, open_source
+    from ..data.overlap import check_no_overlap
+    from ..data.registry import detect_kind, has_split, open_source
+    from ..data.synthgen import MixSource, SynthgenSource
 
     if args.budget not in BUDGETS:
         raise UsageError(f"--budget {args.budget!r}: must be one of {', '.join(BUDGETS)}")
@@ -232,8 +233,7 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
     kind = args.real_kind if args.real_kind != "auto" else detect_kind(args.real)
     if kind == "synthgen":
         raise UsageError(f"--real {args.real}: is a synthgen dataset; real RGB-D data is expected")
-    split_kinds = ("nyu-mini", "nyu-mat", "nyu-labeled", "lidar")
-    if kind in split_kinds:
+    if has_split(kind):
         train_src = open_source(args.real, kind, "train")
     else:
         train_src = open_source(args.real, kind, depth_format=args.depth_format)
@@ -241,10 +241,10 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
         tkind = detect_kind(args.real_test)
         if tkind == "synthgen":
             raise UsageError(f"--real-test {args.real_test}: is a synthgen dataset; real RGB-D data is expected")
-        test_src = (open_source(args.real_test, tkind, "test") if tkind in split_kinds and tkind != "nyu-mini"
+        test_src = (open_source(args.real_test, tkind, "test") if has_split(tkind) and tkind != "nyu-mini"
                     else open_source(args.real_test, tkind, "all") if tkind == "nyu-mini"
                     else open_source(args.real_test, tkind, depth_format=args.depth_format))
-    elif kind in split_kinds:
+    elif has_split(kind):
         test_src = open_source(args.real, kind, "test")
     else:
         raise UsageError("--real-test is needed for a pairs folder (the held-out real images)")
@@ -256,7 +256,7 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
         if zkind == "synthgen":
             raise UsageError(f"--zero-shot {p}: is a synthgen dataset (use --people-test for synthgen data)")
         name = _zero_shot_name(p, zero_shot)
-        zero_shot[name] = open_source(p, zkind, "all" if zkind in split_kinds else None,
+        zero_shot[name] = open_source(p, zkind, "all" if has_split(zkind) else None,
                                       depth_format=args.depth_format)
         zero_shot_paths[name] = str(Path(p).resolve())
         check_no_overlap(train_src, zero_shot[name], "fine-tuning")

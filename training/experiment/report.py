@@ -1,5 +1,5 @@
 """The transfer experiment's report: aggregation over seeds, bootstrap intervals, paired
-comparisons, the people table, ``results.md`` and the plots (see :mod:`training.experiment`)."""
+comparisons, the people table, ``results.md`` and the plots (see :mod:`training.experiment.run`)."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ def _predictions(ckpt: Path, source: Any, device: str | None, size: tuple[int, i
                  n: int | None = None) -> list[np.ndarray]:
     import cv2
 
-    from .inference import Predictor
+    from ..eval.inference import Predictor
 
     pred = Predictor(ckpt, device=device)
     out = []
@@ -69,7 +69,7 @@ def _eval_names(runs: dict[str, dict[str, Any]]) -> list[str]:
 
 def aggregate(plan: Plan, runs: dict[str, dict[str, Any]], summary: dict[str, Any]) -> dict[str, Any]:
     """Per arm and evaluation: mean / s.d. over seeds, bootstrap CIs over images; paired comparisons to (a)."""
-    from .metrics import bootstrap_ci
+    from ..eval.metrics import bootstrap_ci
 
     nb = plan.n_bootstrap
     arms: dict[str, Any] = {}
@@ -158,7 +158,7 @@ def _paired(runs: dict[str, dict[str, Any]], arms: dict[str, Any], arm: str, ref
             nb: int) -> dict[str, Any] | None:
     """Arm ``arm`` against arm ``ref`` on evaluation ``name``: the paired bootstrap of the per-image
     differences, per-image metrics averaged over the seeds both have; None when they share none."""
-    from .metrics import bootstrap_ci
+    from ..eval.metrics import bootstrap_ci
 
     common = [str(s) for s in arms[arm]["seeds"] if s in arms[ref]["seeds"]
               and name in runs[arm][str(s)]["evals"] and name in runs[ref][str(s)]["evals"]]
@@ -227,7 +227,7 @@ def _keys_or_count(source: Any) -> Any:
 
 def _people_aggregate(evs: list[dict[str, Any]]) -> dict[str, Any]:
     """People-level summaries over seeds: mean ± s.d. of each seed's median / p90."""
-    from .people import ERROR_KEYS
+    from ..eval.people import ERROR_KEYS
 
     out: dict[str, Any] = {}
     for align in evs[0]["people_by_align"]:
@@ -485,7 +485,7 @@ def write_plots(plan: Plan, runs: dict[str, dict[str, Any]]) -> None:
     on the first :data:`N_SAMPLE_IMAGES` held-out images)."""
     from synthgen.dataset.format import write_png
 
-    from .viz import colourize_depth, make_grid, save_figure
+    from ..viz import colourize_depth, make_grid, save_figure
 
     try:
         import matplotlib

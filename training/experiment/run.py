@@ -22,10 +22,10 @@ held-out real images (NYU conventions: depth cap 10 m, min 1e-3 m, the gate fed
 all ones as for a photo, optional Eigen crop, metrics per image at native
 resolution), each in three alignments: ``none`` (metric), ``median`` (per-image
 median scaling) and ``lsq`` (per-image least-squares scale and shift in
-disparity, the MiDaS protocol; :func:`training.metrics.align_prediction`).  The
+disparity, the MiDaS protocol; :func:`training.eval.metrics.align_prediction`).  The
 pre-trained generators are also evaluated zero-shot (before fine-tuning), every
 model on each ``--zero-shot`` set (e.g. outdoor_lidar) and on the held-out
-synthgen crowd set ``--people-test`` (people-level errors, :mod:`training.people`).
+synthgen crowd set ``--people-test`` (people-level errors, :mod:`training.eval.people`).
 
 Statistics: per arm, mean ± sample s.d. over seeds (the seed spread) and a 95 %
 percentile bootstrap interval over test images (per-image metrics averaged over
@@ -33,7 +33,7 @@ seeds, :data:`N_BOOTSTRAP` resamples, fixed rng); each arm against (a) on the sa
 images: the paired bootstrap of the per-image difference (averaged over the
 seeds both have); a difference is *beyond the interval* when the paired 95 %
 interval excludes 0.  The same paired comparison, one change at a time
-(:data:`training.plan.CONTRASTS`): (c), (d), (e), (f) and (h) against (b) (or (g) / (i)
+(:data:`training.experiment.plan.CONTRASTS`): (c), (d), (e), (f) and (h) against (b) (or (g) / (i)
 where run), fine-tuned and pre-trained generators alike.
 
 Resume (``--resume``): the same ``--out`` is reused; a run (arm, seed) is
@@ -76,7 +76,7 @@ from .report import aggregate, results_markdown, results_table, write_plots
 def arm_configs(budget: str, arm: str, seed: int, device: str | None = None,
                 real_max_depth: float = REAL_MAX_DEPTH) -> tuple[Any, Any]:
     """``(pretrain_config or None, finetune_config)`` of one arm and seed."""
-    from .config import load_config
+    from ..config import load_config
 
     b = BUDGETS[budget]
     spec = ARMS[arm]
@@ -113,7 +113,7 @@ def budget_summary(budget: str, n_real_train: int, synth_sizes: dict[str, int]) 
 
 def _eval(ckpt: Path, source: Any, eigen_crop: bool, device: str | None, max_depth: float = REAL_MAX_DEPTH,
           mask: str = "ones", people: bool = False, limit: int | None = None) -> dict[str, Any]:
-    from .inference import Predictor, evaluate
+    from ..eval.inference import Predictor, evaluate
 
     pred = Predictor(ckpt, device=device)
     return evaluate(pred, source, mask, eigen_crop=eigen_crop, min_depth=1e-3, max_depth=max_depth,
@@ -125,7 +125,7 @@ def _eval(ckpt: Path, source: Any, eigen_crop: bool, device: str | None, max_dep
 
 def _phase_done(run_dir: Path) -> dict[str, Any] | None:
     """``done.json`` of a finished training phase (None when it is missing or its checkpoint is)."""
-    from .checkpoints import latest_checkpoint
+    from ..model.checkpoints import latest_checkpoint
 
     done = run_dir / "done.json"
     if not done.is_file() or not latest_checkpoint(run_dir).is_file():
@@ -145,7 +145,7 @@ def _train_phase(cfg: Any, data: Any, source: Any, run_dir: Path, **kwargs: Any)
     """Train one phase from scratch (an unfinished folder is deleted first); ``done.json`` last, atomically."""
     from synthgen.dataset.format import write_json
 
-    from .train import train
+    from ..train import train
 
     if run_dir.exists():
         shutil.rmtree(run_dir)
@@ -194,8 +194,8 @@ def _run_evals(plan: Plan, arm: str, base: Path, log: Any) -> dict[str, dict[str
     """Load or (re)compute every evaluation of a run from its saved checkpoints."""
     from synthgen.dataset.format import write_json
 
-    from .checkpoints import latest_checkpoint
-    from .metrics import json_safe
+    from ..model.checkpoints import latest_checkpoint
+    from ..eval.metrics import json_safe
 
     out: dict[str, dict[str, Any]] = {}
     for task in _eval_tasks(plan, arm, base):
@@ -251,7 +251,7 @@ def run_transfer(plan: Plan, log: Any = print) -> dict[str, Any]:
     """Train (or, with ``--resume``, skip finished runs) and evaluate every arm and seed; write the results."""
     from synthgen.dataset.format import write_json
 
-    from .metrics import json_safe
+    from ..eval.metrics import json_safe
 
     t_start = time.time()
     if plan.resume:
@@ -359,7 +359,7 @@ def write_results(plan: Plan, summary: dict[str, Any], t_start: float, plots: bo
     """Aggregate the finished runs into ``results.json`` / ``results.md`` (and the plots)."""
     from synthgen.dataset.format import write_json, write_text
 
-    from .metrics import json_safe
+    from ..eval.metrics import json_safe
 
     runs = collect_runs(plan)
     results = aggregate(plan, runs, summary)

@@ -17,7 +17,7 @@ from typing import Any
 
 from synthgen.errors import DataError, UsageError
 
-from .config import TrainConfig
+from ..config import TrainConfig
 
 CHECKPOINT_FORMAT = "synthgen-depth-pix2pix"
 CHECKPOINT_VERSION = 1

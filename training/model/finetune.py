@@ -42,9 +42,9 @@ from typing import Any
 
 from synthgen.errors import UsageError
 
+from ..config import TrainConfig
+from ..encoding import DepthEncoding
 from .checkpoints import checkpoint_config, peek_config
-from .config import TrainConfig
-from .encoding import DepthEncoding
 
 #: Config fields that shape the generator's weights; a fine-tuning config must match them.
 ARCH_FIELDS = ("size", "ngf", "norm", "use_roi_mask", "temporal_frames")

@@ -118,7 +118,7 @@ class UnetGenerator(nn.Module):
     output_scale, output_shift : float
         Fixed affine map after the tanh (``scale * tanh(z) + shift``; identity by
         default).  Fine-tuning uses it to re-express a pre-trained generator's
-        output under another depth encoding exactly (see ``training.finetune``).
+        output under another depth encoding exactly (see ``training.model.finetune``).
         They are not parameters: the checkpoint's config stores them.
 
     Shapes

@@ -2,7 +2,7 @@
 
 ``set_input(batch)`` -> ``optimize_parameters()`` (which calls ``forward()``) ->
 ``get_current_losses()`` / ``get_current_visuals()``; ``save`` / ``load`` write and
-read checkpoints (the file handling is :mod:`training.checkpoints`).  Unlike the
+read checkpoints (the file handling is :mod:`training.model.checkpoints`).  Unlike the
 original it takes a typed :class:`TrainConfig`.
 
 Losses (pix2pix):
@@ -25,9 +25,9 @@ from torch import nn
 
 from synthgen.errors import UsageError
 
+from ..config import TrainConfig
+from ..encoding import DepthEncoding
 from .checkpoints import CHECKPOINT_FORMAT, CHECKPOINT_VERSION, checkpoint_config, read_checkpoint, save_checkpoint
-from .config import TrainConfig
-from .encoding import DepthEncoding
 from .networks import NLayerDiscriminator, UnetGenerator
 
 
@@ -120,7 +120,7 @@ class Pix2PixModel:
 
     # ------------------------------------------------------------------ lifecycle
     def set_input(self, batch: dict[str, Any]) -> None:
-        """Unpack a batch from :class:`training.data.DepthDataset`.
+        """Unpack a batch from :class:`training.data.dataset.DepthDataset`.
 
         Parameters
         ----------

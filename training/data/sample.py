@@ -1,0 +1,70 @@
+"""The sample structure every data source yields, and the source protocol.
+
+Any source of (RGB, metric depth, valid mask) triples plugs in through
+:class:`SampleSource` (``__len__`` + ``load(i) -> DepthSample``): synthgen datasets
+(:mod:`training.data.synthgen`) and the real RGB-D sources alike.  numpy only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol, Sequence
+
+import numpy as np
+
+#: Metres: the default ``max_depth`` of indoor RGB-D data (NYU's 10 m cap).
+NYU_MAX_DEPTH = 10.0
+
+
+@dataclass
+class DepthSample:
+    """One RGB-D training/evaluation sample at its native resolution.
+
+    Attributes
+    ----------
+    rgb : (H, W, 3) uint8
+        sRGB image.
+    depth : (H, W) float32
+        Metres; +inf (or NaN) where there is no value (sky).
+    valid : (H, W) bool
+        Pixels with usable ground truth (synthgen: the ROI pass).
+    key : str
+        Identifier (synthgen: ``"SSSS/FFFFFF"``).
+    prev_rgb : tuple of (H, W, 3) uint8
+        Previous frames of the same sequence, nearest first (only filled for a
+        temporal model; empty otherwise and for data without sequences).
+    """
+
+    rgb: np.ndarray
+    depth: np.ndarray
+    valid: np.ndarray
+    key: str = ""
+    prev_rgb: tuple = ()
+
+    def with_arrays(self, rgb: np.ndarray, depth: np.ndarray, valid: np.ndarray,
+                    prev_rgb: Sequence[np.ndarray] | None = None) -> "DepthSample":
+        """A copy with new arrays (``prev_rgb`` unchanged unless given)."""
+        return DepthSample(rgb, depth, valid, self.key, tuple(self.prev_rgb if prev_rgb is None else prev_rgb))
+
+
+class SampleSource(Protocol):
+    """Anything that yields :class:`DepthSample` by index.
+
+    Every source also names its ``kind`` (a key of
+    :data:`training.data.registry.SOURCES`, recorded in a run's ``config.json``) and
+    its ``root`` (the folder or file it reads).  Optional extras: ``split`` (the
+    split it holds), ``default_max_depth`` (metres, used when the config's
+    ``max_depth`` is None; 10 m is assumed without it), ``previous_rgb(index, k)``
+    (k previous frames of a sequence, for temporal models; without it the current
+    frame is repeated) and ``nyu_indices`` (the 0-based NYU labeled frames it holds,
+    for :func:`training.data.overlap.check_no_overlap`).
+    """
+
+    kind: str
+    root: Path
+
+    def __len__(self) -> int: ...
+
+    def load(self, index: int) -> DepthSample: ...
+
