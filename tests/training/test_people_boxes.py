@@ -32,7 +32,7 @@ def test_person_depth_band_and_sparse_holes():
 def crowd_people(tmp_path_factory):
     """A people-v1 export of an analytic crowd (flat people: the surface is the centre)."""
     from synthgen.tools.exports import export
-    from training.fake import write_crowd_dataset
+    from training.testing import write_crowd_dataset
 
     tmp = tmp_path_factory.mktemp("ppl")
     root = write_crowd_dataset(tmp / "data", n_frames=3, height=240, width=320, seed=3, n_people=8)
@@ -83,7 +83,7 @@ def test_truncated_or_malformed_file_exit_2_one_line(crowd_people, tmp_path, cap
 @pytest.fixture(scope="module")
 def tiny_checkpoint(tmp_path_factory):
     pytest.importorskip("torch")
-    from training.fake import write_fake_dataset
+    from training.testing import write_fake_dataset
 
     tmp = tmp_path_factory.mktemp("tinyck")
     data = write_fake_dataset(tmp / "data", n_frames=4, height=64, width=64)

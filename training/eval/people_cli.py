@@ -78,7 +78,7 @@ def _models(args: argparse.Namespace, people: Any, estimator: Any) -> list[Any]:
     else:
         models = []
     if args.prediction == "model" or args.compare is not None:
-        from training.inference import Predictor
+        from .inference import Predictor
 
         for path in ([args.checkpoint] if args.prediction == "model" else []) + \
                     ([args.compare] if args.compare else []):
@@ -108,7 +108,7 @@ def run_people_evaluation(args: argparse.Namespace) -> int:
     if args.out is not None:
         from synthgen.dataset.format import write_json
 
-        from training.metrics import json_safe
+        from .metrics import json_safe
 
         write_json(args.out, json_safe(result))
         print(f"saved {args.out}")

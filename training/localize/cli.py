@@ -76,7 +76,7 @@ class _ModelDepth:
     def __init__(self, frames: Any, checkpoint: str, device: str | None, K: np.ndarray) -> None:
         import inspect
 
-        from training.inference import Predictor
+        from training.eval.inference import Predictor
 
         self.predictor = Predictor(checkpoint, device=device)
         self.takes_k = "K" in inspect.signature(self.predictor.predict).parameters
