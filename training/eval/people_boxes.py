@@ -100,14 +100,19 @@ def box_centres(bboxes: np.ndarray) -> np.ndarray:
     return np.stack([(b[:, 0] + b[:, 2]) / 2.0, (b[:, 1] + b[:, 3]) / 2.0], axis=1)
 
 
-def centre_rays(bboxes: np.ndarray, K: np.ndarray, dist: np.ndarray | None = None) -> np.ndarray:
-    """(N, 3) camera rays (z = 1) through the box centres, undistorted with ``dist`` first."""
+def pixel_rays(uv: np.ndarray, K: np.ndarray, dist: np.ndarray | None = None) -> np.ndarray:
+    """(N, 3) camera rays (z = 1) through pixels ``uv`` (N, 2), undistorted with ``dist`` first."""
     from synthgen.core.lens import undistort_pixels
 
-    uv = box_centres(bboxes)
+    uv = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
     if dist is not None and np.any(dist):
         uv = undistort_pixels(uv, K, dist)
     return np.linalg.solve(np.asarray(K, dtype=np.float64), np.vstack([uv.T, np.ones(len(uv))])).T
+
+
+def centre_rays(bboxes: np.ndarray, K: np.ndarray, dist: np.ndarray | None = None) -> np.ndarray:
+    """(N, 3) camera rays (z = 1) through the box centres, undistorted with ``dist`` first."""
+    return pixel_rays(box_centres(bboxes), K, dist)
 
 
 @dataclass

@@ -25,7 +25,7 @@ from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
-from training.eval.people_boxes import Estimator, central_span, person_depth
+from training.eval.people_boxes import Estimator, central_span, person_depth, pixel_rays
 
 FOOT_STRIP = 0.15
 
@@ -57,14 +57,6 @@ def foot_depth(depth: np.ndarray, bbox: Sequence[float]) -> float:
     return float(np.median(vals)) if vals.size else math.nan
 
 
-def _rays(uv: np.ndarray, K: np.ndarray, dist: np.ndarray | None) -> np.ndarray:
-    from synthgen.core.lens import undistort_pixels
-
-    if dist is not None and np.any(dist):
-        uv = undistort_pixels(uv, K, dist)
-    return np.linalg.solve(K, np.vstack([uv.T, np.ones(len(uv))])).T
-
-
 def locate_frame(depth: np.ndarray, boxes: Sequence[Any], K: np.ndarray, dist: np.ndarray | None,
                  estimator: Estimator) -> list[Located]:
     """The :class:`Located` of each box of one frame (boxes without a valid depth are left out)."""
@@ -76,7 +68,7 @@ def locate_frame(depth: np.ndarray, boxes: Sequence[Any], K: np.ndarray, dist: n
         if not (math.isfinite(z) and z > 0):
             continue
         u = (x0 + x1) / 2.0
-        rc, rf, rh = _rays(np.array([[u, (y0 + y1) / 2.0], [u, y1], [u, y0]]), K, dist)
+        rc, rf, rh = pixel_rays(np.array([[u, (y0 + y1) / 2.0], [u, y1], [u, y0]]), K, dist)
         out.append(Located(b.frame, b.id, z, rc * z, rf * (zf if math.isfinite(zf) else np.nan), rh * z))
     return out
 
