@@ -64,7 +64,8 @@ def report(result: Mapping[str, Any]) -> str:
     err = "ground-plane" if result["primary"] == "ground_error_m" else "3D"
     lines = [f"people-v1: {result['people']} people in {result['frames']} frames, {len(result['cameras'])} "
              f"camera(s); person depth = {result['settings']['statistic']} (band "
-             f"{result['settings']['band']:.3g}, + {result['settings']['offset_m']:g} m to the centre); constant = {result['constant_depth_m']:.2f} m; "
+             f"{result['settings']['band']:.3g}, + {result['settings']['offset_m']:g} m to the centre); "
+             f"constant = {result['constant_depth_m']:.2f} m; "
              f"95% CIs: {result['settings']['bootstrap']} bootstrap resamples of frames; primary error: {err}",
              main_table(result), "", f"{err} error median (count) by distance |centre_cam|:",
              distance_table(result, "metric"), distance_table(result, "camera")]

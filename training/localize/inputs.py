@@ -136,7 +136,8 @@ class FrameSource:
 
 
 def intrinsics_from(width: int, height: int, hfov: float | None, K: str | None) -> np.ndarray:
-    """(3, 3) ``K`` from ``--hfov DEG`` (centred, square pixels) or ``--K fx,fy,cx,cy`` (or 9 numbers, or a JSON file)."""
+    """(3, 3) ``K`` from ``--hfov DEG`` (centred, square pixels) or ``--K fx,fy,cx,cy``
+    (or 9 numbers, or a JSON file)."""
     from synthgen.core.camera import intrinsics
 
     if (hfov is None) == (K is None):
