@@ -137,8 +137,9 @@ def run_localize(args: argparse.Namespace) -> int:
     written = outputs.write_tracks(out, rows)
     write_json(out / "scene.json", outputs.scene_record(rows, heads, T, fit, fps, K))
     title = f"{len({r['id'] for r in rows if r['id'] >= 0})} tracks, camera {fit['camera_height_m']:.1f} m"
-    written += [out / "scene.json", outputs.write_map_png(out / "map.png", rows, T, title),
-                outputs.write_map_gif(out / "map.gif", rows, T, fps, not args.no_progress)]
+    half_fov = float(np.arctan(width / 2.0 / K[0, 0]))
+    written += [out / "scene.json", outputs.write_map_png(out / "map.png", rows, T, title, half_fov),
+                outputs.write_map_gif(out / "map.gif", rows, T, fps, not args.no_progress, half_fov=half_fov)]
     print(f"{len(rows)} of {len(boxes)} boxes placed; ground: {fit['source']}, camera height "
           f"{fit['camera_height_m']:.2f} m, tilt {fit['pitch_deg']:.1f} deg down"
           + (f", roll {fit['roll_deg']:.1f} deg ({fit['inliers']}/{fit['foot_points']} foot points inliers)"

@@ -70,8 +70,10 @@ def _colour(tid: int) -> tuple[int, int, int]:
 class MapCanvas:
     """World metres -> map pixels, fitted to the positions and the camera."""
 
-    def __init__(self, rows: Sequence[Mapping[str, Any]], world_from_camera: np.ndarray, size: int = MAP_SIZE):
+    def __init__(self, rows: Sequence[Mapping[str, Any]], world_from_camera: np.ndarray, size: int = MAP_SIZE,
+                 half_fov: float = 0.5):
         T = np.asarray(world_from_camera, dtype=np.float64)
+        self.half_fov = half_fov
         self.cam = T[:2, 3]
         fwd = (T[:3, :3] @ np.array([0.0, 0.0, 1.0]))[:2]
         self.fwd = fwd / max(np.linalg.norm(fwd), 1e-9)
@@ -89,7 +91,8 @@ class MapCanvas:
         import cv2
 
         img = np.full((self.size, self.size, 3), 250, np.uint8)
-        step = 10.0 ** math.floor(math.log10(max(self.size / self.scale / 4, 1e-3)))
+        want = self.size / self.scale / 8  # about 8 grid lines across
+        step = min(m * 10.0 ** e for e in range(-1, 4) for m in (1, 2, 5) if m * 10.0 ** e >= want)
         half = self.size / 2 / self.scale
         for axis in (0, 1):
             start = math.floor((self.centre[axis] - half) / step) * step
@@ -99,8 +102,9 @@ class MapCanvas:
                 b = self.px(w, self.centre[1] + half) if axis == 0 else self.px(self.centre[0] + half, w)
                 cv2.line(img, a, b, (228, 228, 228), 1)
         c = self.px(*self.cam)
-        left = np.array([[math.cos(0.5), -math.sin(0.5)], [math.sin(0.5), math.cos(0.5)]]) @ self.fwd
-        right = np.array([[math.cos(-0.5), -math.sin(-0.5)], [math.sin(-0.5), math.cos(-0.5)]]) @ self.fwd
+        a = self.half_fov
+        left = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]]) @ self.fwd
+        right = np.array([[math.cos(-a), -math.sin(-a)], [math.sin(-a), math.cos(-a)]]) @ self.fwd
         reach = 0.12 * self.size / self.scale
         pts = np.array([c, self.px(*(self.cam + reach * left)), self.px(*(self.cam + reach * right))], np.int32)
         cv2.fillPoly(img, [pts], (200, 215, 240))
@@ -137,19 +141,21 @@ class MapCanvas:
         return img
 
 
-def write_map_png(path: Path, rows: Sequence[Mapping[str, Any]], world_from_camera: np.ndarray, title: str) -> Path:
-    canvas = MapCanvas(rows, world_from_camera)
+def write_map_png(path: Path, rows: Sequence[Mapping[str, Any]], world_from_camera: np.ndarray, title: str,
+                  half_fov: float = 0.5) -> Path:
+    """The top-down map with every trajectory; the camera's wedge spans ``+-half_fov`` radians."""
+    canvas = MapCanvas(rows, world_from_camera, half_fov=half_fov)
     fmt.write_png(path, canvas.draw(canvas.background(title), rows))
     return path
 
 
 def write_map_gif(path: Path, rows: Sequence[Mapping[str, Any]], world_from_camera: np.ndarray, fps: float,
-                  progress: bool = True, trail: int = 20) -> Path:
+                  progress: bool = True, trail: int = 20, half_fov: float = 0.5) -> Path:
     """An animated top-down map, one GIF frame per video frame (a tqdm bar while it renders)."""
     from PIL import Image
     from tqdm import tqdm
 
-    canvas = MapCanvas(rows, world_from_camera)
+    canvas = MapCanvas(rows, world_from_camera, half_fov=half_fov)
     frames = sorted({r["frame"] for r in rows})
     images = []
     for f in tqdm(range(frames[0], frames[-1] + 1), desc="map.gif", unit="frame", disable=not progress):
