@@ -1,7 +1,7 @@
 """The ``synthgen`` command line: thin argument parsing over library functions.
 
-Training commands are dispatched lazily to ``training/`` so that ``synthgen
-render`` never imports torch.
+Training commands are handed to ``training/`` through :data:`TRAINING_COMMANDS` (imported
+only when one runs), so that ``synthgen render`` never imports torch.
 """
 
 from __future__ import annotations
@@ -179,10 +179,10 @@ def _run_export(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_lazy(sub, name: str, help_text: str, module: str, add: str, run: str) -> None:
-    """A subcommand whose arguments and implementation live in an optional module."""
+def _add_training(sub, name: str, help_text: str) -> None:
+    """A subcommand of :data:`TRAINING_COMMANDS`: its arguments are added when it runs."""
     p = sub.add_parser(name, help=help_text, add_help=False)
-    p.set_defaults(func=None, lazy=(module, add, run, name, help_text))
+    p.set_defaults(func=None, training_command=name)
 
 
 def _add_preview(sub) -> None:
@@ -206,13 +206,25 @@ def _run_preview(args: argparse.Namespace) -> int:
 
 
 COMMANDS: list[Callable] = [_add_render, _add_verify, _add_inspect, _add_export, _add_preview]
-LAZY = [
-    ("train", "train the depth cGAN", "training.cli", "add_train_args", "run_train"),
-    ("evaluate", "evaluate a depth checkpoint", "training.cli", "add_evaluate_args", "run_evaluate"),
-    ("predict", "predict depth for images", "training.cli", "add_predict_args", "run_predict"),
-    ("experiment", "run a reproducible training experiment (transfer)", "training.cli", "add_experiment_args",
-     "run_experiment"),
-]
+#: The hand-off to ``training/`` (the [train] extra), imported only when one of these runs:
+#: command -> (help, ``"module:function"`` that adds its arguments to a parser, ``"module:function"``
+#: that runs the parsed arguments and returns the exit status).  tests/unit/test_cli.py checks that
+#: every target resolves and that these are the commands of ``training.cli.COMMANDS``.
+TRAINING_COMMANDS: dict[str, tuple[str, str, str]] = {
+    "train": ("train the depth cGAN", "training.cli:add_train_args", "training.cli:run_train"),
+    "evaluate": ("evaluate a depth checkpoint", "training.cli:add_evaluate_args", "training.cli:run_evaluate"),
+    "predict": ("predict depth for images", "training.cli:add_predict_args", "training.cli:run_predict"),
+    "experiment": ("run a reproducible training experiment (transfer)", "training.cli:add_experiment_args",
+                   "training.cli:run_experiment"),
+}
+
+
+def entry_point(target: str) -> Callable:
+    """The function a ``"module:function"`` target of :data:`TRAINING_COMMANDS` names (imports its module)."""
+    import importlib
+
+    module, _, name = target.partition(":")
+    return getattr(importlib.import_module(module), name)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -223,26 +235,22 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for add in COMMANDS:
         add(sub)
-    for name, help_text, module, add, run in LAZY:
-        _add_lazy(sub, name, help_text, module, add, run)
+    for name, (help_text, _, _) in TRAINING_COMMANDS.items():
+        _add_training(sub, name, help_text)
     return parser
 
 
-def _dispatch_lazy(args: argparse.Namespace, argv: Sequence[str]) -> int:
-    import importlib
-
-    module_name, add, run, name, help_text = args.lazy
+def _dispatch_training(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    name = args.training_command
+    help_text, add, run = TRAINING_COMMANDS[name]
     try:
-        module = importlib.import_module(module_name)
+        add_args, runner = entry_point(add), entry_point(run)
     except ImportError as exc:
         raise UsageError(f"'synthgen {name}' needs the training extras ({exc}); "
-                          f"install them with: pip install -e .[train]") from None
+                         f"install them with: pip install -e .[train]") from None
     parser = _Parser(prog=f"synthgen {name}", description=help_text)
-    getattr(module, add)(parser)
+    add_args(parser)
     sub_args = parser.parse_args(list(argv)[list(argv).index(name) + 1:])
-    runner = getattr(module, run)
-    if hasattr(module, "run_command"):   # prints the module's own usage errors as one line, exit 2
-        return int(module.run_command(runner, sub_args))
     return int(runner(sub_args) or 0)
 
 
@@ -251,8 +259,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args, unknown = parser.parse_known_args(argv)
     try:
-        if getattr(args, "lazy", None):
-            return _dispatch_lazy(args, argv)
+        if getattr(args, "training_command", None):
+            return _dispatch_training(args, argv)
         if unknown:
             parser.error(f"unrecognized arguments: {' '.join(unknown)}")
         return int(args.func(args) or 0)

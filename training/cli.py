@@ -46,7 +46,7 @@ def _add_data_args(parser: argparse.ArgumentParser, purpose: str) -> None:
 
 
 def _data_kwargs(args: argparse.Namespace, purpose: str) -> dict[str, Any]:
-    """``data_kind``, ``split`` and ``data_options`` for :func:`training.train.train` / ``open_source``."""
+    """``data_kind``, ``split`` and ``data_options`` for :func:`training.data.registry.open_source`."""
     kind = args.data_kind if args.data_kind != "auto" else detect_kind(args.data)
     split = args.split if args.split is not None else default_split(kind, purpose)
     options = {"rgb_pattern": args.rgb_pattern, "depth_pattern": args.depth_pattern,
@@ -124,11 +124,12 @@ def run_train(args: argparse.Namespace) -> int:
         raise UsageError(f"--init-from {args.init_from}: no such file")
     data = _data_kwargs(args, "train")
     cfg = _train_config(args)
+    source = open_source(args.data, data["data_kind"], data["split"], **data["data_options"])
     from .train import train
 
-    result = train(cfg, args.data, args.out, resume=args.resume, progress=not args.no_progress,
+    result = train(cfg, source, args.out, resume=args.resume, progress=not args.no_progress,
                    init_from=args.init_from, init_discriminator=args.init_discriminator,
-                   remap_output=args.remap_output, **data)
+                   remap_output=args.remap_output)
     print(f"trained {result.epochs} epochs ({result.steps} steps); checkpoint: {result.checkpoint}")
     return 0
 

@@ -36,7 +36,7 @@ from synthgen.errors import UsageError
 
 from .config import TrainConfig
 from .data.dataset import DepthDataset, collate, epoch_batches
-from .data.registry import open_source
+from .data.sample import SampleSource
 from .encoding import DepthEncoding
 from .eval.metrics import json_safe
 from .model.checkpoints import checkpoint_config, latest_checkpoint, read_checkpoint
@@ -150,11 +150,136 @@ def sample_grid(model: Pix2PixModel, dataset: DepthDataset, indices: list[int]) 
 
 # ----------------------------------------------------------------------------- train
 
-def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, resume: bool = False,
+@dataclass
+class _Start:
+    """Where a run starts: the config and encoding it trains with, and the states it loads."""
+
+    cfg: TrainConfig
+    encoding: DepthEncoding
+    ckpt: dict[str, Any] | None = None        # resume: this run's own checkpoint
+    pretrained: dict[str, Any] | None = None  # fine-tune: the --init-from checkpoint
+    init_info: dict[str, Any] | None = None   # fine-tune: what was carried over (recorded)
+
+
+def _resume_start(cfg: TrainConfig, ckpt_path: Path, source: SampleSource) -> _Start:
+    """The start of a resumed run: its checkpoint, checked against ``cfg``."""
+    if not ckpt_path.is_file():
+        raise UsageError(f"--resume: {ckpt_path} does not exist (nothing to resume)")
+    ckpt = read_checkpoint(ckpt_path)
+    saved = checkpoint_config(ckpt, ckpt_path)
+    diff = [f.name for f in fields(TrainConfig)
+            if f.name not in RESUMABLE_FIELDS | CHECKPOINT_FIELDS and getattr(saved, f.name) != getattr(cfg, f.name)]
+    if diff:
+        raise UsageError(f"--resume: config differs from the checkpoint in {', '.join(diff)} "
+                         f"(only {', '.join(sorted(RESUMABLE_FIELDS))} may change)")
+    cfg = cfg.replace(**{k: getattr(saved, k) for k in CHECKPOINT_FIELDS})
+    if int(ckpt.get("n_samples", len(source))) != len(source):
+        print(f"warning: the dataset now has {len(source)} frames, the checkpoint saw "
+              f"{ckpt['n_samples']}: the data order differs from an uninterrupted run")
+    return _Start(cfg, DepthEncoding.from_dict(ckpt["encoding"]), ckpt=ckpt, init_info=ckpt.get("finetune"))
+
+
+def _new_start(cfg: TrainConfig, out: Path, ckpt_path: Path, source: SampleSource,
+               init_from: str | os.PathLike | None, init_discriminator: bool, remap_output: str) -> _Start:
+    """The start of a new run (``out`` must not hold one), fine-tuned from ``init_from`` when given."""
+    if ckpt_path.exists():
+        raise UsageError(f"{out} already holds a run ({ckpt_path}); pass --resume to continue it "
+                         f"or choose another --out")
+    default_max = float(getattr(source, "default_max_depth", 10.0))
+    try:
+        encoding = DepthEncoding(cfg.depth_encoding, cfg.max_depth or default_max, cfg.min_depth)
+    except ValueError as exc:
+        raise UsageError(f"depth encoding: {exc}") from None
+    if init_from is None:
+        return _Start(cfg, encoding)
+    pre = read_checkpoint(init_from)
+    cfg, init_info = finetune_config(cfg, pre, encoding, remap_output, init_discriminator, str(init_from))
+    return _Start(cfg, encoding, pretrained=pre, init_info=init_info)
+
+
+class _Run:
+    """One training run in progress: the model, its data and its position (epoch, batch, step)."""
+
+    def __init__(self, start: _Start, source: SampleSource, out: Path, init_discriminator: bool) -> None:
+        cfg = self.cfg = start.cfg
+        self.source, self.out, self.init_info = source, out, start.init_info
+        seed_everything(cfg.seed)
+        self.model = Pix2PixModel(cfg, start.encoding, is_train=True)  # D (and G) initialised from the seed ...
+        if start.pretrained is not None:  # ... then G (and D) overwritten by the pre-trained weights
+            load_pretrained(self.model, start.pretrained, init_discriminator)
+        self.epoch, self.batch_pos, self.step = 0, 0, 0
+        if start.ckpt is not None:
+            self.model.load_state_dict(start.ckpt)
+            self.epoch, self.batch_pos, self.step = (int(start.ckpt[k]) for k in ("epoch", "batch", "step"))
+            set_rng_state(start.ckpt["rng"])  # after building the model: its init draws from the RNG
+        enc = self.encoding = start.encoding
+        self.train_ds = DepthDataset(source, cfg.size, enc, cfg.resize_mode, cfg.flip_horizontal, cfg.flip_vertical,
+                                     augment=True, seed=cfg.seed, temporal_frames=cfg.temporal_frames)
+        self.view_ds = DepthDataset(source, cfg.size, enc, cfg.resize_mode, augment=False,
+                                    temporal_frames=cfg.temporal_frames)
+        self.grid_idx = list(range(min(cfg.n_grid_samples, len(source))))
+        self.n_batches = -(-(cfg.samples_per_epoch or len(source)) // cfg.batch_size)
+        self.ckpt_path = latest_checkpoint(out)
+        self.csv_path = out / "losses.csv"
+        self.losses: dict[str, float] = {}
+
+    def write_header(self, resume: bool) -> None:
+        """The run folder, ``losses.csv`` (cut back to the checkpoint on resume) and ``config.json``."""
+        out, source = self.out, self.source
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "checkpoints").mkdir(exist_ok=True)
+        (out / "samples").mkdir(exist_ok=True)
+        _reset_csv(self.csv_path, self.step if resume else None)
+        write_json(out / "config.json", json_safe({"config": self.cfg.to_dict(), "encoding": self.encoding.to_dict(),
+                                                   "data": str(Path(source.root).resolve()), "data_kind": source.kind,
+                                                   "split": getattr(source, "split", None),
+                                                   "n_samples": len(source), "finetune": self.init_info}))
+
+    def checkpoint(self, path: Path) -> None:
+        """The full state at the current position (atomically)."""
+        extra = {"finetune": self.init_info} if self.init_info is not None else {}
+        self.model.save(path, epoch=self.epoch, batch=self.batch_pos, step=self.step, rng=get_rng_state(),
+                        n_samples=len(self.source), data=str(Path(self.source.root).resolve()), **extra)
+
+    def run_epoch(self, bar: Any, on_step: Callable[[int, Pix2PixModel], None] | None) -> None:
+        """The rest of the current epoch, then its samples, loss plot and checkpoints."""
+        cfg, model = self.cfg, self.model
+        model.set_encoder_trainable(self.epoch >= cfg.freeze_encoder_epochs)
+        batches = epoch_batches(len(self.source), cfg.batch_size, cfg.seed, self.epoch, cfg.samples_per_epoch)
+        # Own generator: DataLoader would otherwise draw its base seed from the
+        # global torch RNG, and a mid-epoch resume would draw it once more.
+        loader = DataLoader(self.train_ds, batch_sampler=batches[self.batch_pos:], collate_fn=collate,
+                            num_workers=cfg.num_workers, generator=torch.Generator().manual_seed(cfg.seed))
+        for batch in loader:
+            model.set_input(batch)
+            model.optimize_parameters()
+            self.step += 1
+            self.batch_pos += 1
+            losses = self.losses = model.get_current_losses()
+            if self.step % cfg.log_every == 0:
+                _append_csv(self.csv_path, {"epoch": self.epoch + 1, "step": self.step, **losses,
+                                            **model.learning_rates})
+            bar.update(1)
+            bar.set_postfix(epoch=self.epoch + 1, L1=f"{losses['G_L1']:.3f}", G=f"{losses['G_GAN']:.3f}",
+                            D=f"{0.5 * (losses['D_real'] + losses['D_fake']):.3f}", refresh=False)
+            if cfg.checkpoint_every and self.step % cfg.checkpoint_every == 0 and self.batch_pos < self.n_batches:
+                self.checkpoint(self.ckpt_path)
+            if on_step is not None:
+                on_step(self.step, model)
+        model.update_learning_rate()
+        self.epoch, self.batch_pos = self.epoch + 1, 0
+        write_png(self.out / "samples" / f"epoch_{self.epoch:04d}.png",
+                  sample_grid(model, self.view_ds, self.grid_idx))
+        plot_losses(self.csv_path, self.out / "losses.png")
+        self.checkpoint(self.ckpt_path)
+        if cfg.save_epoch_freq and (self.epoch % cfg.save_epoch_freq == 0 or self.epoch == cfg.total_epochs):
+            self.checkpoint(self.out / "checkpoints" / f"epoch_{self.epoch:04d}.pt")
+
+
+def train(cfg: TrainConfig, source: SampleSource, out: str | os.PathLike, *, resume: bool = False,
           on_step: Callable[[int, Pix2PixModel], None] | None = None, progress: bool = True,
-          data_kind: str = "auto", split: str | None = None, source: Any = None,
           init_from: str | os.PathLike | None = None, init_discriminator: bool = False,
-          remap_output: str = "affine", data_options: dict[str, Any] | None = None) -> TrainResult:
+          remap_output: str = "affine") -> TrainResult:
     """Train (or continue training) a depth pix2pix model.
 
     Parameters
@@ -162,23 +287,11 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
     cfg : TrainConfig
         On ``resume`` it must equal the checkpoint's config except for
         :data:`RESUMABLE_FIELDS` (and :data:`CHECKPOINT_FIELDS`, taken from it).
-    data : path-like
-        Dataset: a synthgen folder, an NYU ``.mat``, a folder of RGB/depth pairs
-        or nyu2_mini (see ``data_kind``).
-    data_kind : {"auto", "synthgen", "nyu-mat", "nyu-labeled", "lidar", "pairs", "nyu-mini"}
-    split : {"train", "test", "all"} or None
-        For ``nyu-mat`` / ``nyu-labeled`` / ``lidar`` / ``nyu-mini`` (None: ``all``).
-    source : SampleSource, optional
-        Use this source instead of opening ``data`` (``data`` is then only recorded).
-    init_from : path-like, optional
-        Fine-tune: start the generator (and with ``init_discriminator`` the
-        discriminator) from this checkpoint, with new optimizers and schedulers
-        (see :mod:`training.model.finetune`).  Not with ``resume``.
-    remap_output : {"affine", "keep"}
-        How the checkpoint's depth encoding is carried over to this run's.
-    data_options : dict, optional
-        ``rgb_pattern``, ``depth_pattern``, ``depth_format``, ``splits_path`` for
-        :func:`training.data.registry.open_source`.
+    source : SampleSource
+        The training data, opened (and so checked) before anything is written:
+        :func:`training.data.registry.open_source` or a source class of
+        :mod:`training.data`.  Its ``root``, ``kind`` and ``split`` are recorded
+        in ``config.json`` (``root`` also in the checkpoints).
     out : path-like
         Run folder (created).  Without ``resume`` it must not already hold a run.
     resume : bool
@@ -188,12 +301,18 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
         use it to simulate an interruption.
     progress : bool
         Show a tqdm bar.
+    init_from : path-like, optional
+        Fine-tune: start the generator (and with ``init_discriminator`` the
+        discriminator) from this checkpoint, with new optimizers and schedulers
+        (see :mod:`training.model.finetune`).  Not with ``resume``.
+    remap_output : {"affine", "keep"}
+        How the checkpoint's depth encoding is carried over to this run's.
 
     Raises
     ------
     UsageError
-        Bad data folder, existing run without ``resume``, missing checkpoint with
-        it, or a config incompatible with the checkpoint - all before writing.
+        An existing run without ``resume``, a missing checkpoint with it, or a
+        config incompatible with the checkpoint - all before writing.
     DataError
         A checkpoint (``resume``, ``init_from``) or data file that is corrupt or foreign.
     """
@@ -201,110 +320,21 @@ def train(cfg: TrainConfig, data: str | os.PathLike, out: str | os.PathLike, *, 
 
     out = Path(out)
     ckpt_path = latest_checkpoint(out)
-    if source is None:  # validates the data before anything is written
-        source = open_source(data, data_kind, split, **(data_options or {}))
-    ckpt: dict[str, Any] | None = None
-    pre: dict[str, Any] | None = None
-    init_info: dict[str, Any] | None = None
     if resume and init_from is not None:
         raise UsageError("--init-from with --resume: a resumed run continues from its own checkpoint")
-    if resume:
-        if not ckpt_path.is_file():
-            raise UsageError(f"--resume: {ckpt_path} does not exist (nothing to resume)")
-        ckpt = read_checkpoint(ckpt_path)
-        saved = checkpoint_config(ckpt, ckpt_path)
-        diff = [f.name for f in fields(TrainConfig)
-                if f.name not in RESUMABLE_FIELDS | CHECKPOINT_FIELDS and getattr(saved, f.name) != getattr(cfg, f.name)]
-        if diff:
-            raise UsageError(f"--resume: config differs from the checkpoint in {', '.join(diff)} "
-                             f"(only {', '.join(sorted(RESUMABLE_FIELDS))} may change)")
-        cfg = cfg.replace(**{k: getattr(saved, k) for k in CHECKPOINT_FIELDS})
-        init_info = ckpt.get("finetune")
-        encoding = DepthEncoding.from_dict(ckpt["encoding"])
-        if int(ckpt.get("n_samples", len(source))) != len(source):
-            print(f"warning: the dataset now has {len(source)} frames, the checkpoint saw "
-                  f"{ckpt['n_samples']}: the data order differs from an uninterrupted run")
-    else:
-        if ckpt_path.exists():
-            raise UsageError(f"{out} already holds a run ({ckpt_path}); pass --resume to continue it "
-                             f"or choose another --out")
-        default_max = float(getattr(source, "default_max_depth", 10.0))
-        try:
-            encoding = DepthEncoding(cfg.depth_encoding, cfg.max_depth or default_max, cfg.min_depth)
-        except ValueError as exc:
-            raise UsageError(f"depth encoding: {exc}") from None
-        if init_from is not None:
-            pre = read_checkpoint(init_from)
-            cfg, init_info = finetune_config(cfg, pre, encoding, remap_output, init_discriminator, str(init_from))
-
-    seed_everything(cfg.seed)
-    model = Pix2PixModel(cfg, encoding, is_train=True)  # D (and G) initialised from the seed ...
-    if pre is not None:  # ... then G (and D) overwritten by the pre-trained weights
-        load_pretrained(model, pre, init_discriminator)
-        del pre
-    epoch, batch_pos, step = 0, 0, 0
-    if ckpt is not None:
-        model.load_state_dict(ckpt)
-        epoch, batch_pos, step = int(ckpt["epoch"]), int(ckpt["batch"]), int(ckpt["step"])
-        set_rng_state(ckpt["rng"])  # after building the model: its init draws from the RNG
-        del ckpt
-
-    train_ds = DepthDataset(source, cfg.size, encoding, cfg.resize_mode, cfg.flip_horizontal, cfg.flip_vertical,
-                            augment=True, seed=cfg.seed, temporal_frames=cfg.temporal_frames)
-    view_ds = DepthDataset(source, cfg.size, encoding, cfg.resize_mode, augment=False,
-                           temporal_frames=cfg.temporal_frames)
-    grid_idx = list(range(min(cfg.n_grid_samples, len(source))))
-    n_batches = -(-(cfg.samples_per_epoch or len(source)) // cfg.batch_size)
-
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "checkpoints").mkdir(exist_ok=True)
-    (out / "samples").mkdir(exist_ok=True)
-    csv_path = out / "losses.csv"
-    _reset_csv(csv_path, step if resume else None)
-    data_kind_used = getattr(source, "kind", data_kind)
-    write_json(out / "config.json", json_safe({"config": cfg.to_dict(), "encoding": encoding.to_dict(),
-                                               "data": str(Path(data).resolve()), "data_kind": data_kind_used,
-                                               "split": split, "n_samples": len(source), "finetune": init_info}))
-
-    def checkpoint(path: Path) -> None:
-        extra = {"finetune": init_info} if init_info is not None else {}
-        model.save(path, epoch=epoch, batch=batch_pos, step=step, rng=get_rng_state(),
-                   n_samples=len(source), data=str(Path(data).resolve()), **extra)
-
-    losses: dict[str, float] = {}
-    bar = tqdm(total=cfg.total_epochs * n_batches, initial=min(step, cfg.total_epochs * n_batches),
-               disable=not progress, desc="train", unit="step", dynamic_ncols=True)
-    model.train()
+    start = (_resume_start(cfg, ckpt_path, source) if resume else
+             _new_start(cfg, out, ckpt_path, source, init_from, init_discriminator, remap_output))
+    run = _Run(start, source, out, init_discriminator)
+    del start  # the checkpoints' tensors: not kept for the whole run
+    cfg = run.cfg
+    run.write_header(resume)
+    total = cfg.total_epochs * run.n_batches
+    bar = tqdm(total=total, initial=min(run.step, total), disable=not progress, desc="train", unit="step",
+               dynamic_ncols=True)
+    run.model.train()
     try:
-        while epoch < cfg.total_epochs:
-            model.set_encoder_trainable(epoch >= cfg.freeze_encoder_epochs)
-            batches = epoch_batches(len(source), cfg.batch_size, cfg.seed, epoch, cfg.samples_per_epoch)
-            # Own generator: DataLoader would otherwise draw its base seed from the
-            # global torch RNG, and a mid-epoch resume would draw it once more.
-            loader = DataLoader(train_ds, batch_sampler=batches[batch_pos:], collate_fn=collate,
-                                num_workers=cfg.num_workers, generator=torch.Generator().manual_seed(cfg.seed))
-            for batch in loader:
-                model.set_input(batch)
-                model.optimize_parameters()
-                step += 1
-                batch_pos += 1
-                losses = model.get_current_losses()
-                if step % cfg.log_every == 0:
-                    _append_csv(csv_path, {"epoch": epoch + 1, "step": step, **losses, **model.learning_rates})
-                bar.update(1)
-                bar.set_postfix(epoch=epoch + 1, L1=f"{losses['G_L1']:.3f}", G=f"{losses['G_GAN']:.3f}",
-                                D=f"{0.5 * (losses['D_real'] + losses['D_fake']):.3f}", refresh=False)
-                if cfg.checkpoint_every and step % cfg.checkpoint_every == 0 and batch_pos < n_batches:
-                    checkpoint(ckpt_path)
-                if on_step is not None:
-                    on_step(step, model)
-            model.update_learning_rate()
-            epoch, batch_pos = epoch + 1, 0
-            write_png(out / "samples" / f"epoch_{epoch:04d}.png", sample_grid(model, view_ds, grid_idx))
-            plot_losses(csv_path, out / "losses.png")
-            checkpoint(ckpt_path)
-            if cfg.save_epoch_freq and (epoch % cfg.save_epoch_freq == 0 or epoch == cfg.total_epochs):
-                checkpoint(out / "checkpoints" / f"epoch_{epoch:04d}.pt")
+        while run.epoch < cfg.total_epochs:
+            run.run_epoch(bar, on_step)
     finally:
         bar.close()
-    return TrainResult(out, ckpt_path, epoch, step, losses)
+    return TrainResult(out, ckpt_path, run.epoch, run.step, run.losses)

@@ -16,6 +16,7 @@ from training.encoding import DepthEncoding  # noqa: E402
 from training.model.finetune import finetune_config, load_pretrained, output_affine  # noqa: E402
 from training.eval.inference import Predictor  # noqa: E402
 from training.model.pix2pix import Pix2PixModel  # noqa: E402
+from training.data.registry import open_source  # noqa: E402
 from training.train import train  # noqa: E402
 
 
@@ -43,7 +44,7 @@ def real_pairs(tmp_path_factory):
 @pytest.fixture(scope="module")
 def pretrained(fake_data8, tmp_path_factory):
     run = tmp_path_factory.mktemp("pre") / "run"
-    return train(_cfg(max_depth=20.0), fake_data8, run, progress=False).checkpoint
+    return train(_cfg(max_depth=20.0), open_source(fake_data8), run, progress=False).checkpoint
 
 
 @pytest.mark.parametrize("src,dst", [(("linear", 20.0, 0.1), ("linear", 10.0, 0.1)),
@@ -84,7 +85,7 @@ def test_finetune_freezes_encoder_then_trains_it(pretrained, real_pairs, tmp_pat
 
     # 6 images, batch 2: 3 steps per epoch; encoder frozen in epoch 1 only
     cfg = _cfg(n_epochs=1, n_epochs_decay=1, freeze_encoder_epochs=1)
-    r = train(cfg, real_pairs, tmp_path / "ft", init_from=pretrained, on_step=grab, progress=False)
+    r = train(cfg, open_source(real_pairs), tmp_path / "ft", init_from=pretrained, on_step=grab, progress=False)
     assert r.steps == 6
     ck = read_checkpoint(r.checkpoint)
     assert ck["finetune"]["output_scale"] == 2.0 and ck["config"]["max_depth"] is None
@@ -99,12 +100,12 @@ def test_finetune_freezes_encoder_then_trains_it(pretrained, real_pairs, tmp_pat
     assert max(int(s["step"]) for s in ck["optimizer_G"]["state"].values()) == 6
     # D re-initialised by default, loaded with init_discriminator
     assert not all(torch.equal(ck["netD"][k], pre["netD"][k]) for k in pre["netD"])
-    r2 = train(_cfg(n_epochs=1, lr_d=0.0), real_pairs, tmp_path / "ftD", init_from=pretrained,
+    r2 = train(_cfg(n_epochs=1, lr_d=0.0), open_source(real_pairs), tmp_path / "ftD", init_from=pretrained,
                init_discriminator=True, progress=False)
     d2 = read_checkpoint(r2.checkpoint)["netD"]
     assert all(torch.equal(d2[k], pre["netD"][k]) for k in pre["netD"])  # lr_d 0: still the loaded D
     # a fine-tuned run resumes with its output map
-    r3 = train(cfg.replace(n_epochs=2), real_pairs, tmp_path / "ft", resume=True, progress=False)
+    r3 = train(cfg.replace(n_epochs=2), open_source(real_pairs), tmp_path / "ft", resume=True, progress=False)
     assert r3.epochs == 3
 
 
@@ -149,7 +150,7 @@ def test_temporal_inputs_and_model(fake_data8, real_pairs, tmp_path):
     real = DepthDataset(PairSource(real_pairs), 32, DepthEncoding("linear", 10.0), temporal_frames=2)[0]
     torch.testing.assert_close(real["rgb_in"], real["rgb"].repeat(3, 1, 1))  # no sequences: repeated
 
-    r = train(_cfg(temporal_frames=2), fake_data8, tmp_path / "temporal", progress=False)
+    r = train(_cfg(temporal_frames=2), open_source(fake_data8), tmp_path / "temporal", progress=False)
     pred = Predictor(r.checkpoint)
     assert pred.model.netG.first.conv.in_channels == 9
     rgb = src.load(i2).rgb
@@ -163,7 +164,7 @@ def test_evaluate_feeds_the_gate_the_training_mask(fake_data, tmp_path):
     """max_depth (10 m) < roi_max_depth (20 m): the gate gets valid & <= 10 m, as in training."""
     from training.eval.inference import evaluate
 
-    r = train(_cfg(max_depth=10.0), fake_data, tmp_path / "run", progress=False)
+    r = train(_cfg(max_depth=10.0), open_source(fake_data), tmp_path / "run", progress=False)
     pred, seen = Predictor(r.checkpoint), []
     orig = pred.predict
     pred.predict = lambda rgb, mask=None, previous=None: (seen.append(mask), orig(rgb, mask))[1]

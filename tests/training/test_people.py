@@ -135,3 +135,20 @@ def test_evaluate_people_cli(crowd, tmp_path, capsys):
         err = capsys.readouterr().err.strip()
         assert err.startswith("python -m training evaluate: error: ") and msg in err and "\n" not in err
     assert not bad.exists()
+
+
+def test_back_project_inverts_the_renderer_lens():
+    """Pixels of world points seen through synthgen's lens model (core.lens) come back to those points."""
+    from synthgen.core.camera import to_camera
+    from synthgen.core.lens import project_distorted
+    from training.eval.people import back_project
+
+    rng = np.random.default_rng(0)
+    K = np.array([[300.0, 0.0, 159.5], [0.0, 300.0, 119.5], [0.0, 0.0, 1.0]])
+    T = np.eye(4)
+    T[:3, 3] = [0.5, -1.0, 2.0]
+    world = np.stack([rng.uniform(-6, 6, 200), rng.uniform(-4, 4, 200), rng.uniform(4, 40, 200)], axis=1)
+    cam = to_camera(world, T)
+    uv = project_distorted(cam, K, CCTV_DIST)
+    back = back_project(uv[:, 0], uv[:, 1], cam[:, 2], K, T, np.asarray(CCTV_DIST))
+    np.testing.assert_allclose(back, world, atol=1e-6)

@@ -9,6 +9,7 @@ torch = pytest.importorskip("torch")
 from training.config import load_config  # noqa: E402
 from synthgen.errors import UsageError  # noqa: E402
 from training.model.checkpoints import latest_checkpoint  # noqa: E402
+from training.data.registry import open_source  # noqa: E402
 from training.train import train  # noqa: E402
 
 
@@ -29,7 +30,7 @@ def _state(run):
 
 
 def test_resume_after_interruption_is_exact(fake_data8, tmp_path):
-    full = train(_cfg(), fake_data8, tmp_path / "full", progress=False)
+    full = train(_cfg(), open_source(fake_data8), tmp_path / "full", progress=False)
     assert (full.epochs, full.steps) == (3, 12)
 
     def stop(step, model):
@@ -37,10 +38,10 @@ def test_resume_after_interruption_is_exact(fake_data8, tmp_path):
             raise Interrupt
 
     with pytest.raises(Interrupt):
-        train(_cfg(), fake_data8, tmp_path / "cut", on_step=stop, progress=False)
+        train(_cfg(), open_source(fake_data8), tmp_path / "cut", on_step=stop, progress=False)
     part = _state(tmp_path / "cut")
     assert (part["step"], part["epoch"], part["batch"]) == (6, 1, 2)
-    resumed = train(_cfg(), fake_data8, tmp_path / "cut", resume=True, progress=False)
+    resumed = train(_cfg(), open_source(fake_data8), tmp_path / "cut", resume=True, progress=False)
     assert resumed.steps == 12
 
     a, b = _state(tmp_path / "full"), _state(tmp_path / "cut")
@@ -62,17 +63,17 @@ def test_resume_after_interruption_is_exact(fake_data8, tmp_path):
 def test_run_folder_and_refusals(fake_data, tmp_path):
     run = tmp_path / "run"
     cfg = load_config("tiny", n_epochs=1, n_epochs_decay=0)
-    train(cfg, fake_data, run, progress=False)
+    train(cfg, open_source(fake_data), run, progress=False)
     for f in ("losses.csv", "losses.png", "config.json", "samples/epoch_0001.png", "checkpoints/latest.pt",
               "checkpoints/epoch_0001.pt"):
         assert (run / f).is_file(), f
     with pytest.raises(UsageError, match="already holds a run"):
-        train(cfg, fake_data, run, progress=False)
+        train(cfg, open_source(fake_data), run, progress=False)
     with pytest.raises(UsageError, match="differs from the checkpoint in ngf"):
-        train(cfg.replace(ngf=8), fake_data, run, resume=True, progress=False)
+        train(cfg.replace(ngf=8), open_source(fake_data), run, resume=True, progress=False)
     with pytest.raises(UsageError, match="nothing to resume"):
-        train(cfg, fake_data, tmp_path / "other", resume=True, progress=False)
+        train(cfg, open_source(fake_data), tmp_path / "other", resume=True, progress=False)
     assert not (tmp_path / "other").exists()
     # extending a finished run: one more epoch
-    more = train(cfg.replace(n_epochs=2), fake_data, run, resume=True, progress=False)
+    more = train(cfg.replace(n_epochs=2), open_source(fake_data), run, resume=True, progress=False)
     assert more.epochs == 2 and (run / "samples/epoch_0002.png").is_file()

@@ -7,6 +7,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 MAX_LINES = 1000
+MAX_FUNCTION_LINES = 120
 
 #: Layer of each top-level part; a module may import only from its own layer or lower ones.
 LAYERS = {
@@ -123,6 +124,14 @@ def test_every_training_module_has_a_layer():
     loose = [name for name in _modules() if name.startswith("training.")
              and not any(name == k or name.startswith(k + ".") for k in LAYERS if k != "training")]
     assert not loose, loose
+
+
+def test_no_function_over_120_lines_in_training():
+    long = {f"{name}.{node.name}": n for name, p in _modules().items() if name.startswith("training")
+            for node in ast.walk(ast.parse(p.read_text()))
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+            and (n := node.end_lineno - node.lineno + 1) > MAX_FUNCTION_LINES}
+    assert not long, long
 
 
 def test_no_module_over_1000_lines():

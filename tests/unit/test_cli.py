@@ -88,3 +88,14 @@ def test_import_is_light():
             "print(json.dumps(heavy))")
     out = subprocess.run([sys.executable, "-c", "import json; " + code], capture_output=True, text=True, check=True)
     assert json.loads(out.stdout) == []
+
+
+def test_training_hand_off_resolves():
+    """Every ``module:function`` of the hand-off to training/ exists, and it hands off every training command."""
+    pytest.importorskip("training.cli")
+    from synthgen.cli import TRAINING_COMMANDS, entry_point
+    from training.cli import COMMANDS
+
+    assert set(TRAINING_COMMANDS) == set(COMMANDS)
+    for name, (_, add, run) in TRAINING_COMMANDS.items():
+        assert (entry_point(add), entry_point(run)) == COMMANDS[name][:2], name

@@ -5,13 +5,12 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import Any
 
 from synthgen.errors import DataError, UsageError
 
-from .checks import SPLITS, check_split, data_folder
+from .checks import check_split, data_folder
 from .decode import natural_key, read_pair
-from .sample import DepthSample
+from .sample import DepthSample, RegisteredSource
 
 #: outdoor_lidar fixed split: DDAD scene 01 (9 frames) train; DDAD scene 02 and KITTI (21 frames) test.
 LIDAR_TRAIN_PREFIX = "ddad_s01_"
@@ -23,7 +22,7 @@ def is_lidar(root: Path) -> bool:
     return root.is_dir() and (root / "intrinsics.json").is_file() and any(root.glob("*_depth.png"))
 
 
-class LidarSource:
+class LidarSource(RegisteredSource):
     """``../shared/real-samples/outdoor_lidar``: outdoor frames with sparse LiDAR depth (KITTI convention).
 
     ``{name}_rgb.jpg`` or ``.png`` + ``{name}_depth.png`` (uint16, 1/256 m, 0 = no
@@ -39,18 +38,8 @@ class LidarSource:
     default_max_depth = LIDAR_MAX_DEPTH
     #: ``evaluate`` caps the metrics here unless ``--max-depth`` is given (not at the model's range).
     evaluation_max_depth = LIDAR_MAX_DEPTH
-    splits = SPLITS
     split_by_default = False  # every frame unless a split is asked for: the zero-shot set
-
-    @staticmethod
-    def detect(path: Path) -> bool:
-        """See :func:`is_lidar`."""
-        return is_lidar(path)
-
-    @classmethod
-    def open(cls, path: str | os.PathLike, split: str, **_: Any) -> "LidarSource":
-        """The registry's opener (:func:`training.data.registry.open_source`)."""
-        return cls(path, split)
+    detect = staticmethod(is_lidar)
 
     def __init__(self, root: str | os.PathLike, split: str = "all") -> None:
         root = data_folder(root)

@@ -9,15 +9,14 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from synthgen.errors import DataError, UsageError
 
-from .checks import SPLITS, check_split, data_folder
+from .checks import check_split, data_folder
 from .decode import read_depth_file, read_rgb, valid_depth
-from .sample import NYU_MAX_DEPTH, DepthSample
+from .sample import NYU_MAX_DEPTH, DepthSample, RegisteredSource
 
 #: NYU colour-camera intrinsics [fx, fy, cx, cy] at 640 x 480 in the *official* orientation.
 NYU_INTRINSICS = (518.86, 519.47, 325.58, 253.74)
@@ -40,7 +39,7 @@ def is_nyu_labeled(root: Path) -> bool:
             and (root / "image_0.jpg").is_file() and (root / "depth_0.png").is_file())
 
 
-class NyuLabeledSource:
+class NyuLabeledSource(RegisteredSource):
     """``../shared/real-samples/nyu_v2_labeled``: the 1449 NYU Depth v2 labeled pairs as files.
 
     Parameters
@@ -69,18 +68,7 @@ class NyuLabeledSource:
 
     kind = "nyu-labeled"
     default_max_depth = NYU_MAX_DEPTH
-    splits = SPLITS
-    split_by_default = True
-
-    @staticmethod
-    def detect(path: Path) -> bool:
-        """See :func:`is_nyu_labeled`."""
-        return is_nyu_labeled(path)
-
-    @classmethod
-    def open(cls, path: str | os.PathLike, split: str, **_: Any) -> "NyuLabeledSource":
-        """The registry's opener (:func:`training.data.registry.open_source`)."""
-        return cls(path, split)
+    detect = staticmethod(is_nyu_labeled)
 
     def __init__(self, root: str | os.PathLike, split: str = "all", bias_correction: bool = True) -> None:
         root = data_folder(root)

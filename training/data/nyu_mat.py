@@ -17,9 +17,9 @@ import numpy as np
 
 from synthgen.errors import DataError, UsageError
 
-from .checks import SPLITS, check_split, data_file
+from .checks import check_split, data_file
 from .decode import decode_depth, valid_depth
-from .sample import NYU_MAX_DEPTH, DepthSample
+from .sample import NYU_MAX_DEPTH, DepthSample, RegisteredSource
 
 
 def _mat_vector(path: Path, key: str) -> np.ndarray:
@@ -47,7 +47,7 @@ def _mat_vector(path: Path, key: str) -> np.ndarray:
     return np.asarray(data[key]).astype(np.int64).ravel()
 
 
-class NyuMatSource:
+class NyuMatSource(RegisteredSource):
     """NYU Depth v2 labeled ``.mat`` (``nyu_depth_v2_labeled.mat``, HDF5 v7.3) as a sample source.
 
     Parameters
@@ -72,9 +72,6 @@ class NyuMatSource:
 
     kind = "nyu-mat"
     default_max_depth = NYU_MAX_DEPTH
-    splits = SPLITS
-    split_by_default = True
-
     @staticmethod
     def detect(path: Path) -> bool:
         """Any ``.mat`` file."""
@@ -83,7 +80,7 @@ class NyuMatSource:
     @classmethod
     def open(cls, path: str | os.PathLike, split: str, *, splits_path: str | os.PathLike | None = None,
              **_: Any) -> "NyuMatSource":
-        """The registry's opener (:func:`training.data.registry.open_source`)."""
+        """The file with ``split`` from ``splits_path`` (default: ``splits.mat`` next to it)."""
         return cls(path, split, splits_path)
 
     def __init__(self, path: str | os.PathLike, split: str = "all", splits_path: str | os.PathLike | None = None,

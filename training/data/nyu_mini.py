@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
 
 from .checks import SPLITS, check_split
 from .pairs import PairSource
+from .sample import RegisteredSource
 
 #: Fixed nyu2_mini split: ids 0-5 train, 6-9 test.
 NYU_MINI_SPLIT = {"train": ("0", "1", "2", "3", "4", "5"), "test": ("6", "7", "8", "9")}
@@ -37,16 +37,8 @@ class NyuMiniSource(PairSource):
     kind = "nyu-mini"
     splits = SPLITS
     split_by_default = True
-
-    @staticmethod
-    def detect(path: Path) -> bool:
-        """See :func:`is_nyu_mini`."""
-        return is_nyu_mini(path)
-
-    @classmethod
-    def open(cls, path: str | os.PathLike, split: str, **_: Any) -> "NyuMiniSource":
-        """The registry's opener (:func:`training.data.registry.open_source`)."""
-        return cls(path, split)
+    detect = staticmethod(is_nyu_mini)
+    open = classmethod(RegisteredSource.open.__func__)  # cls(path, split), not PairSource's patterns
 
     def __init__(self, root: str | os.PathLike, split: str = "all") -> None:  # type: ignore[override]
         check_split(split)

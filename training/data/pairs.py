@@ -17,7 +17,7 @@ from synthgen.errors import UsageError
 
 from .checks import check_depth_format, data_folder
 from .decode import natural_key, read_pair
-from .sample import NYU_MAX_DEPTH, DepthSample
+from .sample import NYU_MAX_DEPTH, DepthSample, RegisteredSource
 
 #: Pair patterns tried by auto-detection (rgb pattern, depth pattern).
 PAIR_PATTERNS: tuple[tuple[str, str], ...] = (
@@ -62,7 +62,7 @@ def detect_pair_pattern(root: Path) -> tuple[str, str] | None:
     return None
 
 
-class PairSource:
+class PairSource(RegisteredSource):
     """A folder of RGB / depth image pairs as a sample source.
 
     Parameters
@@ -86,7 +86,6 @@ class PairSource:
     kind = "pairs"
     splits = ("all",)
     split_by_default = False
-    #: Why asking for a train or test split is refused.
     no_split = "a pairs folder has no split (use separate folders)"
 
     @staticmethod
@@ -97,7 +96,7 @@ class PairSource:
     @classmethod
     def open(cls, path: str | os.PathLike, split: str, *, rgb_pattern: str | None = None,
              depth_pattern: str | None = None, depth_format: str = "mm", **_: Any) -> "PairSource":
-        """The registry's opener (:func:`training.data.registry.open_source`)."""
+        """The folder with these patterns (default: detected) and depth format; no split."""
         return cls(path, rgb_pattern, depth_pattern, depth_format)
 
     def __init__(self, root: str | os.PathLike, rgb_pattern: str | None = None, depth_pattern: str | None = None,

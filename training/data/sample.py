@@ -7,11 +7,14 @@ Any source of (RGB, metric depth, valid mask) triples plugs in through
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol, Sequence
+from typing import Any, Protocol, Sequence
 
 import numpy as np
+
+from .checks import SPLITS
 
 #: Metres: the default ``max_depth`` of indoor RGB-D data (NYU's 10 m cap).
 NYU_MAX_DEPTH = 10.0
@@ -68,3 +71,29 @@ class SampleSource(Protocol):
 
     def load(self, index: int) -> DepthSample: ...
 
+
+class RegisteredSource:
+    """Base of the source classes of :data:`training.data.registry.SOURCES`: what they declare, with defaults.
+
+    A subclass sets ``kind`` and ``detect``, and ``splits`` / ``split_by_default`` /
+    ``no_split`` where they differ; ``open`` calls ``cls(path, split)`` unless it is
+    overridden (see :mod:`training.data.registry`).
+    """
+
+    kind: str = ""
+    #: The splits it has (``("all",)``: none).
+    splits: tuple[str, ...] = SPLITS
+    #: ``train`` / ``evaluate`` take the train / test split unless ``--split`` is given.
+    split_by_default: bool = True
+    #: Data without splits: why asking for one is refused.
+    no_split: str = ""
+
+    @staticmethod
+    def detect(path: Path) -> bool:
+        """Whether ``path`` looks like data of this kind."""
+        raise NotImplementedError
+
+    @classmethod
+    def open(cls, path: str | os.PathLike, split: str, **options: Any) -> Any:
+        """The source of ``path`` and ``split``; ``options`` (see ``open_source``) it does not use are ignored."""
+        return cls(path, split)  # type: ignore[call-arg]

@@ -16,10 +16,10 @@ import numpy as np
 from synthgen.errors import DataError, UsageError
 
 from .checks import data_folder
-from .sample import DepthSample
+from .sample import DepthSample, RegisteredSource
 
 
-class SynthgenSource:
+class SynthgenSource(RegisteredSource):
     """A synthgen dataset folder as a :class:`SampleSource`.
 
     Parameters
@@ -54,7 +54,6 @@ class SynthgenSource:
     kind = "synthgen"
     splits = ("all",)
     split_by_default = False
-    #: Why asking for a train or test split is refused.
     no_split = "synthgen datasets have no split (use another dataset folder)"
 
     @staticmethod
@@ -64,7 +63,7 @@ class SynthgenSource:
 
     @classmethod
     def open(cls, path: str | os.PathLike, split: str, **_: Any) -> "SynthgenSource":
-        """The registry's opener (:func:`training.data.registry.open_source`)."""
+        """The dataset folder (it has no split)."""
         return cls(path)
 
     @property

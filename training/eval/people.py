@@ -8,9 +8,9 @@ with pixels in the instance pass and finite ground-truth depth there):
     of ``|pred - gt| / gt``.
 ``ground_error_m`` (the **body-median estimator**, the main number)
     Every instance pixel is back-projected with the *predicted* depth into the
-    world (undistorted first with the frame's lens ``dist`` when present:
-    ``cv2.undistortPoints(uv, K, dist, P=K)``, then ``X_cam = K^-1 [u, v, 1] z``,
-    ``X_world = R^T (X_cam - t)`` with ``world_to_camera = [R t]``).  The points
+    world (undistorted first with the frame's lens ``dist`` when present, by
+    :func:`synthgen.core.lens.undistort_pixels`, then :func:`synthgen.core.camera.unproject`:
+    ``X_cam = K^-1 [u, v, 1] z``, ``X_world = R^T (X_cam - t)`` with ``world_to_camera = [R t]``).  The points
     are projected onto the ground plane (z = 0, i.e. their x, y are kept) and the
     person is placed at their per-axis median.  The error is the horizontal
     distance in metres to the true ``position`` (the ground point between the
@@ -46,6 +46,9 @@ from typing import Any, Iterable, Mapping
 import cv2
 import numpy as np
 
+from synthgen.core.camera import unproject
+from synthgen.core.lens import is_identity, undistort_pixels
+
 DISTANCE_BINS: tuple[tuple[str, float, float], ...] = (("0-10 m", 0.0, 10.0), ("10-25 m", 10.0, 25.0),
                                                        ("25-50 m", 25.0, 50.0), ("50+ m", 50.0, np.inf))
 VISIBILITY_BINS: tuple[tuple[str, float, float], ...] = (("0-0.25", 0.0, 0.25), ("0.25-0.5", 0.25, 0.5),
@@ -72,14 +75,15 @@ def scale_intrinsics(K: np.ndarray, sx: float, sy: float) -> np.ndarray:
 
 def back_project(u: np.ndarray, v: np.ndarray, z: np.ndarray, K: np.ndarray, world_to_camera: np.ndarray,
                  dist: np.ndarray | None = None) -> np.ndarray:
-    """(N, 3) world points of pixels ``(u, v)`` at planar depth ``z`` (undistorted with ``dist`` if given)."""
+    """(N, 3) world points of pixels ``(u, v)`` at planar depth ``z`` (undistorted with ``dist`` if given).
+
+    :func:`synthgen.core.lens.undistort_pixels` (the renderer's own lens model) then
+    :func:`synthgen.core.camera.unproject`.
+    """
     uv = np.stack([u, v], axis=1).astype(np.float64)
-    if dist is not None and np.any(np.asarray(dist) != 0):
-        uv = cv2.undistortPoints(uv[:, None], K, np.asarray(dist, dtype=np.float64), P=K)[:, 0]
-    rays = np.linalg.solve(K, np.vstack([uv.T, np.ones(len(uv))]))  # (3, N), z = 1
-    cam = rays * np.asarray(z, dtype=np.float64)[None]
-    T = np.asarray(world_to_camera, dtype=np.float64)
-    return (T[:3, :3].T @ (cam - T[:3, 3:4])).T
+    if dist is not None and not is_identity(dist):
+        uv = undistort_pixels(uv, K, dist)
+    return unproject(uv, z, K, np.asarray(world_to_camera, dtype=np.float64))
 
 
 def camera_centre(world_to_camera: np.ndarray) -> np.ndarray:

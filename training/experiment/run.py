@@ -141,7 +141,7 @@ def run_finished(base: Path) -> bool:
     return _phase_done(base / "finetune") is not None and (base / "eval.json").is_file()
 
 
-def _train_phase(cfg: Any, data: Any, source: Any, run_dir: Path, **kwargs: Any) -> dict[str, Any]:
+def _train_phase(cfg: Any, source: Any, run_dir: Path, **kwargs: Any) -> dict[str, Any]:
     """Train one phase from scratch (an unfinished folder is deleted first); ``done.json`` last, atomically."""
     from synthgen.dataset.format import write_json
 
@@ -150,7 +150,7 @@ def _train_phase(cfg: Any, data: Any, source: Any, run_dir: Path, **kwargs: Any)
     if run_dir.exists():
         shutil.rmtree(run_dir)
     t0 = time.time()
-    r = train(cfg, data, run_dir, source=source, progress=False, **kwargs)
+    r = train(cfg, source, run_dir, progress=False, **kwargs)
     done = {"seconds": time.time() - t0, "steps": r.steps, "epochs": r.epochs, "config": cfg.to_dict()}
     write_json(run_dir / "done.json", done)
     return done
@@ -291,7 +291,7 @@ def run_transfer(plan: Plan, log: Any = print) -> dict[str, Any]:
                         shutil.rmtree(base)  # everything after an unfinished pre-training depends on it
                     src = plan.synth_sources[spec["pretrain"]]
                     log(f"{tag}: pre-training on {spec['pretrain']} synthgen ({len(src)} frames)...")
-                    d = _train_phase(pre_cfg, src.root, src, base / "pretrain")
+                    d = _train_phase(pre_cfg, src, base / "pretrain")
                     log(f"    pre-trained in {_fmt_s(d['seconds'])} ({d['steps']} steps)")
                 elif pre_cfg is not None:
                     log(f"{tag}: pre-training finished earlier, reused")
@@ -300,7 +300,7 @@ def run_transfer(plan: Plan, log: Any = print) -> dict[str, Any]:
                 init = None if pre_cfg is None else base / "pretrain" / "checkpoints" / "latest.pt"
                 log(f"{tag}: fine-tuning on real ({len(plan.real_train)} images)"
                     f"{' from the pre-trained generator' if init else ' from scratch'}...")
-                d = _train_phase(ft_cfg, plan.real, plan.real_train, base / "finetune", init_from=init,
+                d = _train_phase(ft_cfg, plan.real_train, base / "finetune", init_from=init,
                                  remap_output="affine")
                 log(f"    fine-tuned in {_fmt_s(d['seconds'])} ({d['steps']} steps)")
                 trained = True
