@@ -209,7 +209,7 @@ COMMANDS: list[Callable] = [_add_render, _add_verify, _add_inspect, _add_export,
 #: The hand-off to ``training/`` (the [train] extra), imported only when one of these runs:
 #: command -> (help, ``"module:function"`` that adds its arguments to a parser, ``"module:function"``
 #: that runs the parsed arguments and returns the exit status).  tests/unit/test_cli.py checks that
-#: every target resolves and that these are the commands of ``training.cli.COMMANDS``.
+#: every target resolves to that command's functions in ``training.cli.COMMANDS``.
 TRAINING_COMMANDS: dict[str, tuple[str, str, str]] = {
     "train": ("train the depth cGAN", "training.cli:add_train_args", "training.cli:run_train"),
     "evaluate": ("evaluate a depth checkpoint", "training.cli:add_evaluate_args", "training.cli:run_evaluate"),

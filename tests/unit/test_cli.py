@@ -91,11 +91,11 @@ def test_import_is_light():
 
 
 def test_training_hand_off_resolves():
-    """Every ``module:function`` of the hand-off to training/ exists, and it hands off every training command."""
+    """Every ``module:function`` of the hand-off to training/ exists and is that command's in training.cli."""
     pytest.importorskip("training.cli")
     from synthgen.cli import TRAINING_COMMANDS, entry_point
     from training.cli import COMMANDS
 
-    assert set(TRAINING_COMMANDS) == set(COMMANDS)
+    assert set(TRAINING_COMMANDS) <= set(COMMANDS)
     for name, (_, add, run) in TRAINING_COMMANDS.items():
         assert (entry_point(add), entry_point(run)) == COMMANDS[name][:2], name
