@@ -48,15 +48,16 @@ def camera_model_ms(args, frames: int = 20) -> tuple[float, tuple[int, int]]:
 
     from synthgen.backends import RenderResult
     from synthgen.core.camera import Camera
-    from synthgen.render.camera_effects import CctvCamera, dataset_render_size, effect_ranges, sample_camera_effects
+    from synthgen.render.cameras.cctv import CctvCamera
+    from synthgen.render.cameras.sampling import dataset_render_size, sample_camera_effects
     from synthgen.render.config import parse_resolution
     from synthgen.scene.presets import load_preset
 
     width, height = parse_resolution(args.resolution)
     preset = load_preset("festival_entrance")
-    canvas = dataset_render_size(preset, width, height)
+    canvas = dataset_render_size([preset], width, height)
     camera = Camera(width, height, 70.0, np.array([0.0, -20.0, 8.0]), 90.0, 25.0)
-    effects = sample_camera_effects(effect_ranges(preset), camera, seed=args.seed, sun_elevation=-20.0,
+    effects = sample_camera_effects(preset.camera_effects, camera, seed=args.seed, sun_elevation=-20.0,
                                     indoor=False, frames=max(args.frames, 2), canvas=canvas)
     model = CctvCamera(effects, camera, seed=args.seed)
     rng = np.random.default_rng(0)

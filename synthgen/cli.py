@@ -11,6 +11,7 @@ import sys
 from typing import Callable, Sequence
 
 from synthgen.errors import DataError, SynthgenError, UsageError
+from synthgen.render.cameras import camera_names
 from synthgen.render.config import RenderConfig, parse_resolution
 from synthgen.core.timeofday import Site
 
@@ -63,8 +64,9 @@ def _add_render(sub) -> None:
     p.add_argument("--ray", default=None, metavar="ADDRESS",
                    help="render on a Ray cluster: its address, 'auto' or 'local' (pip install -e .[ray])")
     p.add_argument("--camera", default=d.camera,
-                   help="clean (pinhole) or cctv (lens distortion, sensor noise, exposure, white balance, "
-                        "compression; drawn per sequence from the preset's [camera_effects])")
+                   help=f"camera model: {', '.join(camera_names())} (clean: a pinhole; cctv: lens distortion, "
+                        "sensor noise, exposure, white balance, compression, drawn per sequence from the "
+                        "preset's [camera_effects])")
     p.add_argument("--people", default=d.people,
                    help="body model: primitive (rigid lofted parts, default) or anny (skinned MakeHuman bodies)")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no device line")

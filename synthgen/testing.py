@@ -23,12 +23,14 @@ from synthgen.core.camera import Camera
 from synthgen.core.labels import JOINT_NAMES, JOINT_VISIBILITY
 from synthgen.core.geometry import MeshPart, color_mesh
 from synthgen.scene.model import PersonGeometry, Scene
+from synthgen.scene.schema import CameraRanges, Ground, Preset
 from synthgen.core.timeofday import Site
 
 
 def bare_scene(camera: Camera, sun_elevation: float = 40.0) -> Scene:
     """A scene with only a camera and a sun (no preset geometry, no people)."""
-    return Scene(preset={"name": "test"}, seed=0, camera=camera, hour=12.0, sun_elevation=sun_elevation,
+    preset = Preset(name="test", ground=Ground(), walkable=(), camera=CameraRanges(target=()), table={"name": "test"})
+    return Scene(preset=preset, seed=0, camera=camera, hour=12.0, sun_elevation=sun_elevation,
                  sun_azimuth=180.0, site=Site(), people=[], frames=[[]])
 
 

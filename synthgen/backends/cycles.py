@@ -196,7 +196,7 @@ class CyclesBackend:
         with _quiet():   # selecting Cycles probes for GPU libraries and prints about it
             self._configure(s)
         # indoor presets are lit by their own lamps: exposure and emission ignore the hour
-        self._indoor = bool(scene.preset.get("indoor", False))
+        self._indoor = bool(scene.preset.indoor)
         period = "day" if self._indoor else scene.period
         weather = getattr(scene, "weather", None) or Weather()
         self._weather = Weather("clear", cloud_cover=0.0) if self._indoor else weather

@@ -12,7 +12,9 @@ Conventions (OpenCV)
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -146,21 +148,30 @@ def pixel_index(uv: np.ndarray) -> np.ndarray:
     return np.floor(np.asarray(uv) + 0.5).astype(np.int64)
 
 
-def sample_cctv_camera(width: int, height: int, ranges: dict, target_xy: np.ndarray,
+def camera_range(ranges: Any, key: str) -> Any:
+    """Entry ``key`` of camera ranges: an attribute of the typed ``[camera]`` table
+    (:class:`synthgen.scene.schema.CameraRanges`, :class:`~synthgen.scene.schema.MountRanges`)
+    or a key of a plain dict; None when absent or unset."""
+    if ranges is None:
+        return None
+    return ranges.get(key) if isinstance(ranges, Mapping) else getattr(ranges, key, None)
+
+
+def sample_cctv_camera(width: int, height: int, ranges: Any, target_xy: np.ndarray,
                        rng: np.random.Generator) -> Camera:
     """Draw an elevated CCTV camera whose optical axis hits the ground at ``target_xy``.
 
     Parameters
     ----------
-    ranges : dict
-        The preset's ``[camera]`` table: ``height_m``, ``pitch_deg``, ``hfov_deg``,
+    ranges : CameraRanges or dict
+        The preset's ``[camera]`` table (:func:`camera_range`): ``height_m``, ``pitch_deg``, ``hfov_deg``,
         ``roll_deg`` ([lo, hi] each) and ``azimuth_deg`` ([lo, hi], the direction
         from the target towards the camera, degrees CCW from +x).
     target_xy : (2,) float
         Ground point the optical axis aims at.
     """
     def draw(key: str, default: tuple[float, float]) -> float:
-        lo, hi = ranges.get(key, default)
+        lo, hi = camera_range(ranges, key) or default
         return float(rng.uniform(lo, hi))
 
     h = draw("height_m", (3.0, 12.0))
@@ -175,22 +186,22 @@ def sample_cctv_camera(width: int, height: int, ranges: dict, target_xy: np.ndar
     return Camera(width, height, hfov, position, yaw, pitch, roll)
 
 
-def sample_handheld_camera(width: int, height: int, ranges: dict, rng: np.random.Generator) -> Camera:
+def sample_handheld_camera(width: int, height: int, ranges: Any, rng: np.random.Generator) -> Camera:
     """Draw an eye-height handheld camera (indoor presets, ``[camera] mode = "handheld"``).
 
     Parameters
     ----------
-    ranges : dict
+    ranges : CameraRanges or dict
         ``region`` (polygon where the operator stands), ``target`` (polygon
         looked towards), ``height_m``, ``pitch_deg`` (downward positive),
         ``hfov_deg``, ``roll_deg`` ([lo, hi] each).
     """
     def draw(key: str, default: tuple[float, float]) -> float:
-        lo, hi = ranges.get(key, default)
+        lo, hi = camera_range(ranges, key) or default
         return float(rng.uniform(lo, hi))
 
-    xy = sample_in_polygon(np.asarray(ranges["region"], dtype=float), 1, rng)[0]
-    look = sample_in_polygon(np.asarray(ranges["target"], dtype=float), 1, rng)[0]
+    xy = sample_in_polygon(np.asarray(camera_range(ranges, "region"), dtype=float), 1, rng)[0]
+    look = sample_in_polygon(np.asarray(camera_range(ranges, "target"), dtype=float), 1, rng)[0]
     yaw = float(np.degrees(np.arctan2(look[1] - xy[1], look[0] - xy[0])) + rng.normal(0.0, 8.0))
     position = np.array([xy[0], xy[1], draw("height_m", (1.3, 1.8))])
     return Camera(width, height, draw("hfov_deg", (55.0, 65.0)), position, yaw % 360.0,
@@ -210,14 +221,13 @@ MOUNT_DEFAULTS: dict[str, dict[str, tuple[float, float]]] = {
 }
 
 
-def mount_range(ranges: dict, mount: str, key: str) -> tuple[float, float]:
+def mount_range(ranges: Any, mount: str, key: str) -> tuple[float, float]:
     """The ``[lo, hi]`` range ``key`` of ``mount``: the preset's ``[camera.MOUNT]`` value or the default."""
-    own = ranges.get(mount) or {}
-    lo, hi = own.get(key, MOUNT_DEFAULTS[mount][key])
+    lo, hi = camera_range(camera_range(ranges, mount), key) or MOUNT_DEFAULTS[mount][key]
     return float(lo), float(hi)
 
 
-def sample_mount_camera(mount: str, width: int, height: int, ranges: dict, target_xy: np.ndarray,
+def sample_mount_camera(mount: str, width: int, height: int, ranges: Any, target_xy: np.ndarray,
                         rng: np.random.Generator, corners: np.ndarray | None = None) -> Camera | None:
     """Draw a camera of ``mount`` that looks at ``target_xy``.
 
@@ -232,7 +242,7 @@ def sample_mount_camera(mount: str, width: int, height: int, ranges: dict, targe
         return sample_cctv_camera(width, height, ranges, target_xy, rng)
 
     def draw(key: str, default: tuple[float, float]) -> float:
-        lo, hi = ranges.get(key) or default
+        lo, hi = camera_range(ranges, key) or default
         return float(rng.uniform(lo, hi))
 
     hfov = draw("hfov_deg", (45.0, 90.0))

@@ -46,7 +46,7 @@ def joint_annotations(joints: dict[str, np.ndarray], person_id: int, K: np.ndarr
                       self_tolerance: float | None = None) -> tuple[dict, dict]:
     """World and image joints with visibility flags.
 
-    With a ``lens`` (:class:`synthgen.render.lens.LensWarp`) the joints are
+    With a ``lens`` (:class:`synthgen.render.cameras.lens.LensWarp`) the joints are
     projected through its distortion (``cv2.projectPoints`` with ``dist``), and
     a joint beyond the lens's monotonic radius counts as outside.
 
@@ -106,7 +106,7 @@ def people_annotations(scene, frame: int, instance: np.ndarray, depth: np.ndarra
     ``visible_fraction``, ``truncated``, ``joints_3d`` and ``joints_2d``.
 
     ``instance`` and ``depth`` are the passes as stored.  With a ``lens``
-    (:class:`synthgen.render.lens.LensWarp`, ``--camera cctv``) they are the
+    (:class:`synthgen.render.cameras.lens.LensWarp`, ``--camera cctv``) they are the
     distorted ones, joints are projected through the lens, and the unoccluded
     silhouettes are rasterised on the wider pinhole render and counted through
     the lens's nearest-neighbour map, so both counts are of distorted pixels.
@@ -211,7 +211,7 @@ def frame_metadata(scene, sequence: int, frame: int, people: list[dict[str, Any]
         "period": scene.period,
         "sun": {"elevation": scene.sun_elevation, "azimuth": scene.sun_azimuth},
         "seed": scene.seed,
-        "scene": scene.preset.get("name"),
+        "scene": scene.preset.name,
         "people": people,
     })
     if camera_effects is not None:

@@ -20,13 +20,13 @@ from synthgen.assets.bodies import DEFAULT_BODY_MODEL, check_body_model
 from synthgen.backends import BACKENDS, check_device
 from synthgen.backends.quality import DEFAULT_QUALITY, Quality, get_quality
 from synthgen.core.timeofday import Site, parse_hours
+from synthgen.render.cameras import DEFAULT_CAMERA, check_camera
 from synthgen.errors import UsageError
 from synthgen.scene.catalog import scene_mix
 from synthgen.scene.weather import check_weather_mode
 
 MAX_CROWD = 5000
 MAX_PIXELS = 4096 * 4096
-CAMERAS = ("clean", "cctv")   # --camera: a perfect pinhole image, or the CCTV camera model
 MAX_SEED = 2**63 - 1   # numpy's SeedSequence takes any non-negative int; JSON and MOT tools need int64
 
 
@@ -79,7 +79,7 @@ class RenderConfig:
     camera : str
         ``clean`` (a perfect pinhole image) or ``cctv`` (lens distortion, sensor noise,
         exposure, white balance and compression, drawn per sequence from the preset's
-        ``[camera_effects]``; see :mod:`synthgen.render.camera_effects`).
+        ``[camera_effects]``; see :mod:`synthgen.render.cameras`).
     quality : str
         ``draft``, ``standard`` or ``final``: the Cycles RGB samples, denoising, bounces
         and adaptive threshold, from the one table :data:`synthgen.backends.quality.QUALITIES`.
@@ -114,7 +114,7 @@ class RenderConfig:
     resume: bool = False
     workers: int = 1
     ray: str | None = None
-    camera: str = "clean"
+    camera: str = DEFAULT_CAMERA
     quality: str = DEFAULT_QUALITY
     device: str | None = "auto"
     people: str = DEFAULT_BODY_MODEL
@@ -149,8 +149,7 @@ class RenderConfig:
             raise UsageError("--overwrite and --resume exclude each other")
         if not 0 <= int(self.seed) <= MAX_SEED:
             raise UsageError(f"--seed {self.seed}: must be between 0 and 2^63-1")
-        if self.camera not in CAMERAS:
-            raise UsageError(f"--camera {self.camera!r}: must be one of {', '.join(CAMERAS)}")
+        check_camera(self.camera)
         check_site(self.site)
         check_body_model(self.people)
         if self.backend not in BACKENDS:
@@ -172,7 +171,7 @@ class RenderConfig:
         for transient in ("overwrite", "resume", "out", "workers", "ray"):
             d.pop(transient)
         d["samples"] = self.rgb_quality().samples   # what the quality resolved to
-        if d.get("camera") == "clean":
+        if d.get("camera") == DEFAULT_CAMERA:
             d.pop("camera")   # clean datasets keep the dataset.json they always had
         if d.get("people") == "primitive":
             d.pop("people")   # and so do primitive-people datasets (the default before anny)

@@ -16,12 +16,14 @@ from synthgen.backends.truth_process import drop_blender_script_paths
 from synthgen.dataset import format as fmt
 from synthgen.errors import UsageError
 from synthgen.render.annotate import frame_metadata, people_annotations
-from synthgen.render.camera_effects import (CctvCamera, EffectsState, dataset_render_size, effect_ranges,
-                                           sample_camera_effects, vertex_velocities)
+from synthgen.render.cameras import get_camera_model
+from synthgen.render.cameras.base import ProcessedFrame, SequenceCamera
+from synthgen.render.cameras.motion_blur import vertex_velocities
 from synthgen.render.config import RenderConfig
 from synthgen.scene.crowd import PlacementError
 from synthgen.scene.model import Scene, people_geometry
 from synthgen.scene.presets import load_scene, pick_preset, preset_crowd
+from synthgen.scene.schema import Preset
 from synthgen.scene.sampling import sample_scene, sequence_seed
 from synthgen.scene.weather import sample_weather
 
@@ -40,7 +42,7 @@ class RenderJob:
         Dataset folder.
     config : RenderConfig
         The validated configuration.
-    preset : dict
+    preset : Preset
         The loaded preset (see :mod:`synthgen.scene.presets`); under a mix, its first.
     crowd : int or None
         People per sequence; None (a mix without ``--crowd``) takes each preset's default.
@@ -48,7 +50,7 @@ class RenderJob:
         Local hour range sampled per sequence.
     done : frozenset of str
         Manifest keys (``SSSS/FFFFFF``) already complete.
-    presets : dict of str to dict, optional
+    presets : dict of str to Preset, optional
         Under ``--scene mix``: every preset of the mix by name.
     weights : dict of str to float, optional
         Under ``--scene mix``: the mix weights; each sequence draws its preset
@@ -57,29 +59,33 @@ class RenderJob:
 
     out: Path
     config: RenderConfig
-    preset: dict
+    preset: Preset
     crowd: int | None
     hours: tuple[float, float]
     done: frozenset[str]
     presets: dict | None = None
     weights: dict | None = None
 
-    def preset_of(self, seq: int) -> dict:
+    def preset_of(self, seq: int) -> Preset:
         """Sequence ``seq``'s preset: the one preset, or the one drawn from the mix."""
         if not self.weights:
             return self.preset
         return self.presets[pick_preset(self.weights, self.config.seed, seq)]
 
-    def crowd_of(self, preset: dict) -> int:
+    def crowd_of(self, preset: Preset) -> int:
         """People per sequence of ``preset``: ``--crowd``, else the preset's default; under a mix
         capped at the preset's ``[crowd] max`` (a room holds fewer people than a square)."""
         crowd = preset_crowd(preset, self.crowd)
-        cap = preset.get("crowd", {}).get("max")
+        cap = preset.crowd.max
         return min(crowd, int(cap)) if self.weights and cap is not None else crowd
 
-    def all_presets(self) -> list[dict]:
+    def all_presets(self) -> list[Preset]:
         """Every preset a sequence can draw."""
         return list(self.presets.values()) if self.weights else [self.preset]
+
+    def canvas(self) -> tuple[int, int]:
+        """The size the backend renders every sequence at (:func:`backend_size`)."""
+        return backend_size(self.config, self.all_presets())
 
     def scene(self, seq: int) -> Scene:
         """Sample sequence ``seq``'s scene; a crowd that cannot fit is a :class:`UsageError`.
@@ -89,14 +95,14 @@ class RenderJob:
         width, height = self.config.resolution
         preset = self.preset_of(seq)
         crowd = self.crowd_of(preset)
-        weather = sample_weather(self.config.weather, self.config.seed, seq, indoor=bool(preset.get("indoor")))
+        weather = sample_weather(self.config.weather, self.config.seed, seq, indoor=preset.indoor)
         try:
             return sample_scene(preset, seed=sequence_seed(self.config.seed, seq), crowd=crowd,
                                 hours=self.hours, width=width, height=height, frames=self.config.frames,
                                 fps=self.config.fps, site=self.config.site, people=self.config.people,
                                 weather=weather)
         except PlacementError as exc:
-            raise UsageError(f"--crowd {crowd}: {exc} in preset {preset['name']}") from None
+            raise UsageError(f"--crowd {crowd}: {exc} in preset {preset.name}") from None
 
     def refreshed(self) -> "RenderJob":
         """This job with ``done`` re-read from the manifest (what other workers finished since)."""
@@ -109,9 +115,10 @@ class RenderJob:
 
 def render_sequence(job: RenderJob, seq: int, backend, scene: Scene | None = None,
                     report: Report | None = None) -> tuple[int, int]:
-    """Render the missing frames of one sequence with ``backend``.
+    """Render the missing frames of one sequence with ``backend``, through the ``--camera`` model.
 
-    The scene is built in the backend once; later frames only move the people.
+    The scene is built in the backend once (with the pinhole camera and motion blur the
+    camera model asks for); later frames only move the people.
     Returns (frames rendered, visible people summed over them).
     """
     frames = job.todo(seq)
@@ -129,38 +136,58 @@ def render_sequence(job: RenderJob, seq: int, backend, scene: Scene | None = Non
         return people_geometry(scene, f)
 
     geometry = posed(frames[0])
-    if job.config.camera != "cctv":
-        backend.build(scene, scene.geometry(), geometry)
-        return _render_overlapped(job, scene, seq, frames, backend, geometry, posed, report)
-    camera = cctv_camera(job, scene)
-    # the backend renders the wider pinhole view the lens is resampled from
-    backend.build(replace(scene, camera=camera.lens.render_camera(scene.camera)), scene.geometry(), geometry)
+    camera = get_camera_model(job.config.camera).sequence(scene, job.canvas(), job.config.frames)
+    render_camera = camera.render_camera(scene.camera)
+    backend.build(scene if render_camera is scene.camera else replace(scene, camera=render_camera),
+                  scene.geometry(), geometry)
     blur = _motion_blur(backend, scene, camera)
-    poses = _Poses(posed, len(scene.frames), scene.fps, blur, first=(frames[0], geometry))
-    lens = None if camera.lens.identity else camera.lens
-    rendered = visible_sum = 0
     try:
-        for f in frames:
-            if camera.next_frame != f:
-                _catch_up(job, seq, backend, camera, f, poses)
-            result, geometry = poses.render(backend, f)
-            if f == 0:
-                fmt.write_png(fmt.pinhole_preview_path(job.out, seq, f), camera.lens.crop_pinhole(result.rgb))
-            frame = camera.process(result, f)
-            visible = write_frame(job.out, scene, seq, f, frame, job.config.roi_max_depth, geometry,
-                                  lens=lens, dist=camera.effects.dist, camera_effects=frame.meta)
-            rendered += 1
-            visible_sum += visible
-            if report is not None:
-                report(seq, f, visible)
+        if not camera.stateful and not blur:
+            return _render_overlapped(job, scene, seq, frames, backend, geometry, posed, camera, report)
+        poses = _Poses(posed, len(scene.frames), scene.fps, blur, first=(frames[0], geometry))
+        return _render_in_order(job, scene, seq, frames, backend, camera, poses, report)
     finally:
         camera.close()
+
+
+def _render_in_order(job: RenderJob, scene: Scene, seq: int, frames: list[int], backend, camera: SequenceCamera,
+                     poses: "_Poses", report: Report | None) -> tuple[int, int]:
+    """Render ``frames`` one after the other (a stateful or motion-blurred camera): each frame is
+    processed by the camera before the next is rendered, after catching the camera up to it."""
+    def read_meta(frame: int) -> dict | None:
+        path = fmt.pass_path(job.out, seq, frame, "meta")
+        try:
+            return fmt.read_json(path) if path.exists() else None
+        except fmt.FormatError:
+            return None
+
+    rendered = visible_sum = 0
+    for f in frames:
+        for w in camera.frames_before(f, read_meta):   # --resume: rebuild the state, unwritten
+            camera.feed(poses.render(backend, w)[0].rgb, w)
+        result, geometry = poses.render(backend, f)
+        visible = _write_processed(job, scene, seq, f, camera.process(result, f), geometry)
+        rendered += 1
+        visible_sum += visible
+        if report is not None:
+            report(seq, f, visible)
     return rendered, visible_sum
 
 
+def _write_processed(job: RenderJob, scene: Scene, seq: int, f: int, frame: ProcessedFrame,
+                     geometry: list) -> int:
+    """Write a frame the camera processed (and its pinhole preview); returns its visible people."""
+    if frame.pinhole is not None:
+        fmt.write_png(fmt.pinhole_preview_path(job.out, seq, f), frame.pinhole)
+    return write_frame(job.out, scene, seq, f, frame, job.config.roi_max_depth, geometry,
+                       lens=frame.lens, dist=frame.dist, camera_effects=frame.meta)
+
+
 def _render_overlapped(job: RenderJob, scene: Scene, seq: int, frames: list[int], backend, geometry: list,
-                       posed: Callable[[int], list], report: Report | None) -> tuple[int, int]:
-    """Render ``frames`` in order, overlapping the CPU work around each render with the render.
+                       posed: Callable[[int], list], camera: SequenceCamera,
+                       report: Report | None) -> tuple[int, int]:
+    """Render ``frames`` in order, overlapping the CPU work around each render with the render
+    (a camera without state or blur, whose frames ``camera`` processes independently).
 
     Cycles releases the GIL while it renders, so one helper thread poses frame ``f + 1``'s
     people and annotates and writes frame ``f - 1`` meanwhile: the render no longer waits for
@@ -188,33 +215,26 @@ def _render_overlapped(job: RenderJob, scene: Scene, seq: int, frames: list[int]
             result = backend.render(geometry)
             if pending is not None:
                 collect(*pending)
-            pending = (helper.submit(write_frame, job.out, scene, seq, f, result, job.config.roi_max_depth,
-                                     geometry), f)
+            pending = (helper.submit(_process_and_write, job, scene, seq, f, camera, result, geometry), f)
             geometry = following.result() if following is not None else None
         if pending is not None:
             collect(*pending)
     return rendered, visible_sum
 
 
-def cctv_camera(job: RenderJob, scene: Scene) -> CctvCamera:
-    """Sequence ``scene``'s CCTV camera model (``--camera cctv``), its effects drawn from their own stream."""
-    width, height = job.config.resolution
-    effects = sample_camera_effects(effect_ranges(scene.preset), scene.camera, seed=scene.seed,
-                                    sun_elevation=scene.sun_elevation, indoor=bool(scene.preset.get("indoor")),
-                                    frames=job.config.frames,
-                                    canvas=_canvas(job.all_presets(), width, height))
-    camera = CctvCamera(effects, scene.camera, scene.seed, scene.fps)
-    camera.restart(0, EffectsState())
-    return camera
+def _process_and_write(job: RenderJob, scene: Scene, seq: int, f: int, camera: SequenceCamera, result,
+                       geometry: list) -> int:
+    return _write_processed(job, scene, seq, f, camera.process(result, f), geometry)
 
 
-def _motion_blur(backend, scene: Scene, camera: CctvCamera) -> bool:
+def _motion_blur(backend, scene: Scene, camera: SequenceCamera) -> bool:
     """Turn on ``backend``'s motion blur over the camera's shutter where the backend renders it
-    (``renders_motion_blur``: Cycles) and people move (a sequence of 2+ frames); record it in meta."""
+    (``renders_motion_blur``: Cycles), people move (a sequence of 2+ frames) and the camera has
+    a shutter (``shutter_s > 0``); tell the camera, which records it in meta."""
     blur = bool(getattr(backend, "renders_motion_blur", False)) and len(scene.frames) > 1 \
-        and camera.effects.shutter_s > 0
+        and camera.shutter_s > 0
     if blur:
-        backend.set_motion_blur(camera.effects.shutter_s, scene.fps)
+        backend.set_motion_blur(camera.shutter_s, scene.fps)
     camera.record_motion_blur(blur)
     return blur
 
@@ -251,54 +271,25 @@ class _Poses:
         return backend.render(geometry, velocities=velocities), geometry
 
 
-def _catch_up(job: RenderJob, seq: int, backend, camera: CctvCamera, frame: int, poses: _Poses) -> None:
-    """Bring ``camera`` to ``frame`` when frames before it were rendered by an earlier run (``--resume``).
-
-    Exposure, white balance and the video stream carry state from frame to
-    frame.  The stream restarts at ``frame``'s keyframe with the exposure and
-    white balance recorded in the metadata of the frame before it; the frames
-    from the keyframe to ``frame`` are rendered again and fed through the camera
-    unwritten, so the result is byte-identical to an uninterrupted render.
-    """
-    start = camera.gop_start(frame)
-    if camera.next_frame is not None and start <= camera.next_frame < frame:
-        start = camera.next_frame     # this run already holds the state part of the way
-    else:
-        before = None
-        if start > 0:
-            path = fmt.pass_path(job.out, seq, start - 1, "meta")
-            try:
-                before = fmt.read_json(path) if path.exists() else None
-            except fmt.FormatError:
-                before = None
-        camera.restart(start, EffectsState.from_meta(before))
-    for w in range(start, frame):
-        camera.rgb(poses.render(backend, w)[0].rgb, w)
-
-
-def _canvas(presets: list[dict], width: int, height: int) -> tuple[int, int]:
-    """The widest ``--camera cctv`` pinhole canvas over ``presets`` (one backend serves a whole mix)."""
-    sizes = [dataset_render_size(p, width, height) for p in presets]
-    return max(w for w, _ in sizes), max(h for _, h in sizes)
-
-
-def backend_size(config: RenderConfig, preset: dict | None = None) -> tuple[int, int]:
-    """The image size the backend renders: the output size, or under ``--camera cctv`` the wider
-    pinhole canvas every lens the preset's (or the mix's presets') ranges can draw is resampled from."""
+def backend_size(config: RenderConfig, presets: list | None = None) -> tuple[int, int]:
+    """The image size the backend renders: the ``--camera`` model's canvas for the output size and
+    ``presets`` (default: every preset ``config.scene`` can draw; one backend serves a whole mix)."""
+    if presets is None:
+        presets = list(load_scene(config.scene)[0].values())
     width, height = config.resolution
-    if config.camera != "cctv":
-        return width, height
-    return _canvas([preset] if preset is not None else list(load_scene(config.scene)[0].values()), width, height)
+    return get_camera_model(config.camera).canvas(presets, width, height)
 
 
 def write_frame(out: Path, scene: Scene, seq: int, frame: int, result, roi_max_depth: float,
                 geometry: list | None = None, lens=None, dist=None, camera_effects: dict | None = None) -> int:
     """Annotate one rendered frame and write it (see :func:`synthgen.dataset.format.write_frame_files`).
 
+    ``result`` holds the recorded passes (a camera's
+    :class:`~synthgen.render.cameras.base.ProcessedFrame`, or a backend's pinhole render).
     ``geometry`` (the frame's posed people) adds joints, visible fractions and
     truncation to the annotations.  ``lens`` (a distorting
-    :class:`synthgen.render.lens.LensWarp`), ``dist`` and ``camera_effects`` are
-    those of ``--camera cctv`` (``result`` then holds the distorted passes).
+    :class:`synthgen.render.cameras.lens.LensWarp`), ``dist`` and ``camera_effects`` are
+    what the camera model recorded (``ProcessedFrame.lens``, ``dist``, ``meta``).
     Returns the number of visible people.
     """
     people = people_annotations(scene, frame, result.instance, result.depth, geometry, lens=lens)

@@ -140,7 +140,7 @@ def render_dataset(config: RenderConfig, progress: bool = True,
     if weights is None:
         crowd = preset_crowd(preset, config.crowd)
         resolved["crowd"] = crowd
-        resolved["scene"] = preset["name"]
+        resolved["scene"] = preset.name
     else:
         # a mix: the presets and weights drawn from; without --crowd each preset's default
         crowd = None if config.crowd is None else int(config.crowd)

@@ -36,7 +36,7 @@ def silhouette_counts(people, K: np.ndarray, world_to_camera: np.ndarray, width:
     weights : (height, width) int, optional
         Count each covered pixel this many times (a lens: ``K`` and the size are
         then the wider pinhole render's, and ``weights`` how many output pixels
-        each of its pixels feeds, see :class:`synthgen.render.lens.LensWarp`).
+        each of its pixels feeds, see :class:`synthgen.render.cameras.lens.LensWarp`).
     in_view : callable, optional
         ``in_view(camera_points, near) -> (N,) bool``: which vertices the output
         image shows (a lens); default: in front and inside ``width x height``.

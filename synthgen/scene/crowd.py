@@ -15,12 +15,16 @@ as tight as the footprints allow (about 2 people per square metre).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 from scipy import ndimage
 
 from synthgen.errors import UsageError
 from synthgen.core.polygons import points_in_polygon, polygon_area
+
+if TYPE_CHECKING:
+    from synthgen.scene.schema import Goal
 
 CELL = 0.1          # occupancy grid resolution, metres
 MARGIN = 0.04       # minimum clearance between two people's footprints, metres
@@ -122,7 +126,7 @@ class FreeSpace:
         return self.origin + (pick + rng.uniform(0, 1, size=(n, 2))) * CELL
 
 
-def place_crowd(radii: np.ndarray, free: FreeSpace, goals: list[dict], rng: np.random.Generator,
+def place_crowd(radii: np.ndarray, free: FreeSpace, goals: "Sequence[Goal]", rng: np.random.Generator,
                 queue_fraction: float = 0.25, cluster_fraction: float = 0.45,
                 packed_fraction: float = 0.0) -> list[Slot]:
     """Place one person per entry of ``radii`` (footprint radii, metres).
@@ -142,7 +146,7 @@ def place_crowd(radii: np.ndarray, free: FreeSpace, goals: list[dict], rng: np.r
                              f"the walkable area has {free.area:.0f} m^2, too small for this crowd")
     slots: list[Slot | None] = [None] * n
     order = rng.permutation(n)
-    n_queue = int(round(n * queue_fraction)) if any(g.get("kind") == "gate" for g in goals) else 0
+    n_queue = int(round(n * queue_fraction)) if any(g.kind == "gate" for g in goals) else 0
     n_cluster = int(round(n * cluster_fraction))
     queue_ids, cluster_ids = order[:n_queue], order[n_queue:n_queue + n_cluster]
     rest = list(order[n_queue + n_cluster:])
@@ -168,15 +172,15 @@ def _facing(src: np.ndarray, dst: np.ndarray) -> float:
 
 
 def _place_queues(ids, radii, free, goals, rng, slots) -> list[int]:
-    gates = [g for g in goals if g.get("kind") == "gate"]
+    gates = [g for g in goals if g.kind == "gate"]
     lanes = []
     for gate in gates:
-        pos = np.asarray(gate["position"], dtype=float)
-        ang = np.radians(gate.get("queue_direction_deg", 270.0))
+        pos = np.asarray(gate.position, dtype=float)
+        ang = np.radians(gate.queue_direction_deg)
         away = np.array([np.cos(ang), np.sin(ang)])
         side = np.array([-away[1], away[0]])
-        n_lanes = int(gate.get("lanes", 3))
-        spacing = float(gate.get("lane_spacing", 1.6))
+        n_lanes = int(gate.lanes)
+        spacing = float(gate.lane_spacing)
         for k in range(n_lanes):
             offset = (k - (n_lanes - 1) / 2.0) * spacing
             lanes.append({"head": pos + side * offset + away * 1.0, "away": away, "side": side, "dist": 0.0,
@@ -208,13 +212,13 @@ def _place_queues(ids, radii, free, goals, rng, slots) -> list[int]:
 def _place_clusters(ids, radii, free, goals, rng, slots) -> list[int]:
     if len(ids) == 0:
         return []
-    attractors = [g for g in goals if g.get("kind") in ("stage", "stall")]
+    attractors = [g for g in goals if g.kind in ("stage", "stall")]
     n_clusters = max(1, int(np.ceil(len(ids) / rng.uniform(6, 25))))
     centres, focus, sigmas = [], [], []
     for _ in range(n_clusters):
         if attractors and rng.uniform() < 0.6:
             goal = attractors[rng.integers(len(attractors))]
-            g = np.asarray(goal["position"], dtype=float)
+            g = np.asarray(goal.position, dtype=float)
             cand = free.sample_free(rng, 64)
             d = np.hypot(*(cand - g).T)
             c = cand[np.argmin(np.abs(d - rng.uniform(3, 12)))]
@@ -253,12 +257,12 @@ def _place_packed(ids, radii, free, goals, rng, slots) -> list[int]:
     elliptical distance (twice as wide as deep) plus noise, each person taking the first
     spot that fits.  Returns the ids that found no spot (they join the ordinary clusters).
     """
-    goals_ = [g for g in goals if g.get("kind") == "stage"] or [g for g in goals if g.get("kind") == "stall"]
+    goals_ = [g for g in goals if g.kind == "stage"] or [g for g in goals if g.kind == "stall"]
     if len(ids) == 0 or not goals_:
         return list(ids)
     goal = goals_[int(rng.integers(len(goals_)))]
-    g = np.asarray(goal["position"], dtype=float)
-    ang = np.radians(goal.get("queue_direction_deg", 270.0))
+    g = np.asarray(goal.position, dtype=float)
+    ang = np.radians(goal.queue_direction_deg)
     away = np.array([np.cos(ang), np.sin(ang)])
     side = np.array([-away[1], away[0]])
     cells = np.argwhere(free.clearance[::3, ::3] > CELL) * 3
@@ -294,7 +298,7 @@ def _place_packed(ids, radii, free, goals, rng, slots) -> list[int]:
 
 def _place_sparse(ids, radii, free, goals, rng, slots) -> list[int]:
     failed = []
-    targets = [np.asarray(g["position"], dtype=float) for g in goals]
+    targets = [np.asarray(g.position, dtype=float) for g in goals]
     misses = 0
     for k, pid in enumerate(ids):
         if misses >= 25:   # 25 people in a row found no room: the area is full, stop trying

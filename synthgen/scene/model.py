@@ -23,7 +23,7 @@ from synthgen.core.camera import Camera
 from synthgen.core.geometry import LightSpec, MeshPart, color_mesh, concatenate, merge_parts
 from synthgen.core.polygons import points_in_polygon
 from synthgen.core.timeofday import Site, period
-from synthgen.scene.schema import FarField, parse
+from synthgen.scene.schema import Ground, Preset, preset_from_table
 from synthgen.scene.weather import Weather
 
 SCENE_VERSION = 1
@@ -111,7 +111,7 @@ class Scene:
 
     Attributes
     ----------
-    preset : dict
+    preset : Preset
         The preset as loaded, with ``[[scatter]]`` already expanded into ``props``.
     seed : int
         Sequence seed (derived from the dataset seed and the sequence number).
@@ -133,7 +133,7 @@ class Scene:
         The sequence's weather (:mod:`synthgen.scene.weather`); changes only the image.
     """
 
-    preset: dict
+    preset: Preset
     seed: int
     camera: Camera
     hour: float
@@ -164,8 +164,8 @@ class Scene:
         return {
             "scene_version": SCENE_VERSION,
             # the [people] age mix only matters to anny bodies: primitive scenes keep the scene.json they had
-            "preset": {k: v for k, v in self.preset.items()
-                       if not k.startswith("_") and (k != "people" or any(p.body for p in self.people))},
+            "preset": {k: v for k, v in self.preset.to_dict().items()
+                       if k != "people" or any(p.body for p in self.people)},
             "seed": self.seed, "camera": self.camera.to_dict(), "hour": self.hour,
             "sun": {"elevation": self.sun_elevation, "azimuth": self.sun_azimuth},
             "site": {"latitude": self.site.latitude, "longitude": self.site.longitude,
@@ -181,7 +181,7 @@ class Scene:
     @classmethod
     def from_dict(cls, d: dict) -> "Scene":
         return cls(
-            preset=d["preset"], seed=int(d["seed"]), camera=Camera.from_dict(d["camera"]),
+            preset=preset_from_table(d["preset"], "scene.json"), seed=int(d["seed"]), camera=Camera.from_dict(d["camera"]),
             hour=float(d["hour"]), sun_elevation=float(d["sun"]["elevation"]),
             sun_azimuth=float(d["sun"]["azimuth"]), site=Site(**d["site"]),
             people=[Person(int(p["id"]), humans.Appearance.from_dict(p["appearance"]), p.get("group", "sparse"),
@@ -230,21 +230,21 @@ class Environment:
 CORNER_KINDS = ("building",)
 
 
-def build_environment(preset: dict, seed: int) -> Environment:
+def build_environment(preset: Preset, seed: int) -> Environment:
     """Ground, every prop and the far field of an expanded preset, deterministic in ``seed``.
 
     The far field (``[far_field]``, :mod:`synthgen.assets.props.farfield`) draws from its own
     stream (``[seed, 6]``), so adding it changes nothing else.
     """
     rng = np.random.default_rng([seed, 2])
-    parts = build_ground(preset["ground"], rng)
+    parts = build_ground(preset.ground, rng)
     lights: list[LightSpec] = []
     footprints: list[np.ndarray] = []
     corners: list[list[float]] = []
     walls: list[np.ndarray] = []
-    for i, spec in enumerate(preset.get("props", [])):
+    for i, spec in enumerate(preset.props):
         geometry = props.build_prop(spec, np.random.default_rng([seed, 3, i]),
-                                    where=f"preset {preset.get('name')}: props[{i}]")
+                                    where=f"preset {preset.name}: props[{i}]")
         parts.extend(geometry.parts)
         lights.extend(geometry.lights)
         footprints.extend(geometry.footprints)
@@ -256,10 +256,10 @@ def build_environment(preset: dict, seed: int) -> Environment:
             for corner in fp:
                 out = (corner - centre) / max(float(np.hypot(*(corner - centre))), 1e-9)
                 corners.append([*corner, *out, wall])
-    if preset.get("far_field") is not None:
-        far = parse(FarField, preset["far_field"], f"preset {preset.get('name')}", "far_field")
+    far = preset.far_field
+    if far is not None:
         parts.extend(props.build_far_field(
-            preset["ground"].get("size", [160.0, 160.0]), np.random.default_rng([seed, 6]),
+            preset.ground.size, np.random.default_rng([seed, 6]),
             radius_m=far.radius_m, terrain=far.terrain, hills_m=far.hills_m, tree_lines=far.tree_lines,
             buildings=far.buildings, town_buildings=far.town_buildings, town_azimuth_deg=far.town_azimuth_deg,
             town_distance_m=far.town_distance_m, town_height_m=far.town_height_m))
@@ -267,13 +267,13 @@ def build_environment(preset: dict, seed: int) -> Environment:
                        np.asarray(corners, dtype=float).reshape(-1, 5), walls)
 
 
-def build_ground(ground: dict, rng: np.random.Generator, cells: int = 96) -> list[MeshPart]:
+def build_ground(ground: Ground, rng: np.random.Generator, cells: int = 96) -> list[MeshPart]:
     """A flat ground grid at z = 0 with vertex-colour variation, plus path patches.
 
     Path patches lie 1 cm above the ground so they never z-fight.
     """
-    size = np.asarray(ground.get("size", [160.0, 160.0]), dtype=float)
-    base = ground.get("material", "grass")
+    size = np.asarray(ground.size, dtype=float)
+    base = ground.material
     xs = np.linspace(-size[0] / 2, size[0] / 2, cells + 1)
     ys = np.linspace(-size[1] / 2, size[1] / 2, cells + 1)
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
@@ -282,24 +282,24 @@ def build_ground(ground: dict, rng: np.random.Generator, cells: int = 96) -> lis
     a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
     faces = np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
     colors = _ground_colors(vertices[:, :2], base, rng)
-    for patch in ground.get("paths", []):
-        poly = np.asarray(patch["polygon"], dtype=float)
+    for patch in ground.paths:
+        poly = np.asarray(patch.polygon, dtype=float)
         inside = points_in_polygon(vertices[:, :2], poly)
-        colors[inside] = _ground_colors(vertices[inside, :2], patch.get("material", "dirt"), rng)
+        colors[inside] = _ground_colors(vertices[inside, :2], patch.material, rng)
     mesh = trimesh.Trimesh(vertices, faces, process=False)
     rgba = np.concatenate([np.clip(np.round(colors * 255), 0, 255), np.full((len(colors), 1), 255)], 1)
     mesh.visual = trimesh.visual.ColorVisuals(mesh, vertex_colors=rgba.astype(np.uint8))
     # the part's material is the surface name, so the Cycles backend can texture it
     parts = [MeshPart(mesh, "ground", base)]
-    for patch in ground.get("paths", []):
-        poly = np.asarray(patch["polygon"], dtype=float)
+    for patch in ground.paths:
+        poly = np.asarray(patch.polygon, dtype=float)
         patch_mesh = _polygon_mesh(poly, 0.01)
         if patch_mesh is not None:
-            rgb = _ground_colors(np.asarray(patch_mesh.vertices)[:, :2], patch.get("material", "dirt"), rng)
+            rgb = _ground_colors(np.asarray(patch_mesh.vertices)[:, :2], patch.material, rng)
             color_mesh(patch_mesh, (0, 0, 0))
             patch_mesh.visual.vertex_colors = np.concatenate(
                 [np.clip(np.round(rgb * 255), 0, 255), np.full((len(rgb), 1), 255)], 1).astype(np.uint8)
-            parts.append(MeshPart(patch_mesh, "ground", patch.get("material", "dirt")))
+            parts.append(MeshPart(patch_mesh, "ground", patch.material))
     return parts
 
 

@@ -19,11 +19,15 @@ a given seed.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from synthgen.scene.crowd import CELL, FreeSpace
+
+if TYPE_CHECKING:
+    from synthgen.scene.schema import Goal
 
 TAU = 0.5             # s, relaxation time of the driving force
 A_AGENT = 2.0         # m/s^2, agent repulsion strength
@@ -63,7 +67,7 @@ class AgentTrack:
 
 
 def simulate(positions: np.ndarray, headings: np.ndarray, radii: np.ndarray, heights: np.ndarray,
-             groups: list[str], goals: list[dict], free: FreeSpace, frames: int, fps: float,
+             groups: list[str], goals: "Sequence[Goal]", free: FreeSpace, frames: int, fps: float,
              rng: np.random.Generator) -> AgentTrack:
     """Simulate ``frames`` frames at ``fps`` starting from the placed crowd.
 
@@ -79,7 +83,7 @@ def simulate(positions: np.ndarray, headings: np.ndarray, radii: np.ndarray, hei
         Body heights (metres), for step length.
     groups : list[str]
         Placement group per agent (``queue``, ``cluster``, ``sparse``).
-    goals : list[dict]
+    goals : sequence of Goal
         The preset's ``[[goals]]``.
     free : FreeSpace
         Walkable occupancy (obstacles) from placement.
@@ -165,11 +169,11 @@ def simulate(positions: np.ndarray, headings: np.ndarray, radii: np.ndarray, hei
 
 def _initial_targets(pos, heading, role, walking, goals, free, rng) -> np.ndarray:
     targets = pos.copy()
-    goal_xy = np.array([g["position"] for g in goals], dtype=float) if goals else np.empty((0, 2))
-    gates = [g for g in goals if g.get("kind") == "gate"]
+    goal_xy = np.array([g.position for g in goals], dtype=float) if goals else np.empty((0, 2))
+    gates = [g for g in goals if g.kind == "gate"]
     for i in np.nonzero(role == "queue")[0]:
         if gates:
-            gate = min(gates, key=lambda g: np.hypot(*(np.asarray(g["position"]) - pos[i])))
+            gate = min(gates, key=lambda g: np.hypot(*(np.asarray(g.position) - pos[i])))
             targets[i] = _through_gate(gate, pos[i])
     for i in np.nonzero(walking)[0]:
         targets[i] = _pick_target(pos[i], heading[i], goal_xy, free, rng)
@@ -178,8 +182,8 @@ def _initial_targets(pos, heading, role, walking, goals, free, rng) -> np.ndarra
 
 def _through_gate(gate: dict, p: np.ndarray) -> np.ndarray:
     """A point past the gate (opposite the queue direction), in the agent's lane."""
-    g = np.asarray(gate["position"], dtype=float)
-    ang = np.radians(gate.get("queue_direction_deg", 270.0))
+    g = np.asarray(gate.position, dtype=float)
+    ang = np.radians(gate.queue_direction_deg)
     away = np.array([np.cos(ang), np.sin(ang)])
     side = np.array([-away[1], away[0]])
     lateral = float(np.dot(p - g, side))
@@ -321,7 +325,7 @@ def _retarget(pos, heading, targets, walking, goals, free, rng) -> np.ndarray:
     """Walkers that arrived pick a new target."""
     arrived = walking & (np.linalg.norm(targets - pos, axis=1) < 1.0)
     if arrived.any():
-        goal_xy = np.array([g["position"] for g in goals], dtype=float) if goals else np.empty((0, 2))
+        goal_xy = np.array([g.position for g in goals], dtype=float) if goals else np.empty((0, 2))
         for i in np.nonzero(arrived)[0]:
             targets[i] = _pick_target(pos[i], heading[i], goal_xy, free, rng)
     return targets

@@ -12,6 +12,7 @@ naming the file and the key path, before anything is rendered.
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from typing import Any
 
@@ -56,16 +57,16 @@ def parse_preset(table: dict[str, Any], where: str) -> Preset:
     return preset
 
 
-def load_preset(name: str) -> dict[str, Any]:
+def load_preset(name: str) -> Preset:
     """Load and check the preset ``name`` (a shipped name or a ``.toml`` path).
 
     Returns
     -------
-    dict
-        The preset table as written in the file, with the ``name`` (default: the
-        file's stem), ``props``, ``scatter``, ``goals`` and ``crowd`` keys always
-        present.  It is what a scene saves in ``scene.json``; the typed view of
-        the same data is :func:`parse_preset`.
+    Preset
+        The typed preset (``name`` defaults to the file's stem).  Its ``table`` is the
+        table as written in the file, with the ``name``, ``props``, ``scatter``, ``goals``
+        and ``crowd`` keys always present: what a scene records in ``scene.json``
+        (:meth:`~synthgen.scene.schema.Preset.to_dict`).
 
     Raises
     ------
@@ -81,20 +82,19 @@ def load_preset(name: str) -> dict[str, Any]:
     except OSError as exc:
         raise UsageError(f"preset {path}: cannot read ({exc.strerror})") from None
     table.setdefault("name", path.stem)
-    parse_preset(table, f"preset {path}")
+    preset = parse_preset(table, f"preset {path}")
     for key in ("props", "scatter", "goals"):
         table.setdefault(key, [])
     table.setdefault("crowd", {})
-    table["_path"] = str(path)
-    return table
+    return dataclasses.replace(preset, table=table)
 
 
-def load_scene(scene: str) -> tuple[dict[str, dict[str, Any]], dict[str, float] | None]:
+def load_scene(scene: str) -> tuple[dict[str, Preset], dict[str, float] | None]:
     """Load ``--scene``: one preset, or every preset of a mix (:func:`~synthgen.scene.catalog.scene_mix`).
 
     Returns
     -------
-    presets : dict of str to dict
+    presets : dict of str to Preset
         Preset name (its ``name``) to the loaded preset (:func:`load_preset`), in mix order.
     weights : dict of str to float or None
         ``None`` for a single preset; else preset name to relative weight.
@@ -102,20 +102,20 @@ def load_scene(scene: str) -> tuple[dict[str, dict[str, Any]], dict[str, float] 
     mix = scene_mix(scene)
     if mix is None:
         preset = load_preset(scene)
-        return {preset["name"]: preset}, None
+        return {preset.name: preset}, None
     presets, weights = {}, {}
     for entry, weight in mix.items():
         preset = load_preset(entry)
-        if preset["name"] in presets:
-            raise UsageError(f"--scene {scene!r}: two presets are named {preset['name']!r}")
-        presets[preset["name"]] = preset
-        weights[preset["name"]] = weight
+        if preset.name in presets:
+            raise UsageError(f"--scene {scene!r}: two presets are named {preset.name!r}")
+        presets[preset.name] = preset
+        weights[preset.name] = weight
     return presets, weights
 
 
-def preset_crowd(preset: dict[str, Any], crowd: int | None = None) -> int:
+def preset_crowd(preset: Preset, crowd: int | None = None) -> int:
     """People per sequence: ``crowd`` (``--crowd``) if given, else the preset's ``[crowd] default`` (200)."""
-    return int(crowd if crowd is not None else preset.get("crowd", {}).get("default", 200))
+    return int(crowd if crowd is not None else preset.crowd.default)
 
 
 def pick_preset(weights: dict[str, float], seed: int, sequence: int) -> str:

@@ -7,6 +7,7 @@ the same scenes whatever the number of workers.
 from __future__ import annotations
 
 import copy
+import dataclasses
 
 import numpy as np
 
@@ -18,6 +19,7 @@ from synthgen.core.timeofday import Site, sample_hour, sun_position
 from synthgen.scene.crowd import FreeSpace, PlacementError, place_crowd
 from synthgen.scene.motion import simulate
 from synthgen.scene.model import Person, PersonState, Scene, build_environment
+from synthgen.scene.schema import CameraRanges, Preset
 from synthgen.scene.weather import Weather
 
 PLACEMENT_ATTEMPTS = 4
@@ -28,25 +30,22 @@ def sequence_seed(dataset_seed: int, sequence: int) -> int:
     return int(np.random.SeedSequence([int(dataset_seed), int(sequence)]).generate_state(1)[0])
 
 
-def expand_preset(preset: dict, rng: np.random.Generator) -> dict:
+def expand_preset(preset: Preset, rng: np.random.Generator) -> Preset:
     """Copy of ``preset`` with its ``[[scatter]]`` tables expanded into concrete ``props``."""
-    preset = copy.deepcopy(preset)
     scattered = []
-    for table in preset.get("scatter", []):
+    for table in copy.deepcopy(preset.scatter):
         scattered.extend(props.scatter_specs(table, rng))
-    preset["props"] = list(preset.get("props", [])) + scattered
-    preset["scatter"] = []
-    return preset
+    return preset.with_props(tuple(copy.deepcopy(preset.props)) + tuple(scattered))
 
 
-def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, float], width: int, height: int,
+def sample_scene(preset: Preset, *, seed: int, crowd: int, hours: tuple[float, float], width: int, height: int,
                  frames: int = 1, fps: float = 10.0, site: Site = Site(), people: str = "primitive",
                  weather: Weather | None = None) -> Scene:
     """Draw one sequence's scene from a preset.
 
     Parameters
     ----------
-    preset : dict
+    preset : Preset
         From :func:`synthgen.scene.presets.load_preset`.
     seed : int
         Sequence seed; the same seed gives the same scene.
@@ -78,9 +77,9 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
     hour = sample_hour(hours, rng)
     elevation, azimuth = sun_position(hour, site)
 
-    walkable = [np.asarray(w["polygon"], dtype=float) for w in preset["walkable"]]
+    walkable = [np.asarray(w.polygon, dtype=float) for w in preset.walkable]
 
-    crowd_cfg = preset.get("crowd", {})
+    crowd_cfg = preset.crowd
     people_model, people, states = people, [], []
     radii = np.empty(crowd)
     for i in range(crowd):
@@ -94,12 +93,10 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
     for attempt in range(PLACEMENT_ATTEMPTS):
         # random placement can jam in small areas (rooms): retry with new positions, and after
         # the first failure with everybody standing (the smallest footprint)
-        free = FreeSpace(walkable, environment.footprints, tuple(preset["ground"]["size"]))
+        free = FreeSpace(walkable, environment.footprints, tuple(preset.ground.size))
         try:
-            slots = place_crowd(radii, free, preset.get("goals", []), rng,
-                                queue_fraction=float(crowd_cfg.get("queue_fraction", 0.25)),
-                                cluster_fraction=float(crowd_cfg.get("cluster_fraction", 0.45)),
-                                packed_fraction=float(crowd_cfg.get("packed_fraction", 0.0)))
+            slots = place_crowd(radii, free, preset.goals, rng, queue_fraction=crowd_cfg.queue_fraction,
+                                cluster_fraction=crowd_cfg.cluster_fraction, packed_fraction=crowd_cfg.packed_fraction)
             break
         except PlacementError:
             if attempt == PLACEMENT_ATTEMPTS - 1:
@@ -114,10 +111,10 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
             pose = humans.Pose("stand")
         states.append(PersonState(slot.position, slot.heading, pose))
     props_points = [np.asarray(part.mesh.vertices) for part in environment.parts if part.semantic != "ground"]
-    camera = choose_camera(preset["camera"], width, height, np.array([s.position for s in states]).reshape(-1, 2),
+    camera = choose_camera(preset.camera, width, height, np.array([s.position for s in states]).reshape(-1, 2),
                            environment.footprints, rng,
                            np.concatenate(props_points) if props_points else np.empty((0, 3)),
-                           corners=environment.corners, extent=tuple(preset["ground"]["size"]),
+                           corners=environment.corners, extent=tuple(preset.ground.size),
                            walls=environment.walls)
     if frames == 1:
         tracks = [states]
@@ -130,7 +127,7 @@ def sample_scene(preset: dict, *, seed: int, crowd: int, hours: tuple[float, flo
                  weather=weather if weather is not None else Weather(), environment=environment)
 
 
-def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, footprints: list[np.ndarray],
+def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.ndarray, footprints: list[np.ndarray],
                   rng: np.random.Generator, prop_points: np.ndarray | None = None,
                   candidates: int = 12, corners: np.ndarray | None = None,
                   extent: tuple[float, float] | None = None, walls: list[np.ndarray] | None = None) -> Camera:
@@ -150,7 +147,7 @@ def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, 
     ``corners`` are the building corners of ``corner`` cameras; when no candidate suits the
     view (no corner qualifies, every one stands in a prop) a fresh ``mast`` camera is taken.
     """
-    if ranges.get("mode", "cctv") == "handheld":
+    if ranges.mode == "handheld":
         # indoors a candidate is skipped when furniture fills the view within arm's length
         for _ in range(candidates):
             camera = sample_handheld_camera(width, height, ranges, rng)
@@ -158,11 +155,11 @@ def choose_camera(ranges: dict, width: int, height: int, people_xy: np.ndarray, 
                 break
         return camera
     mount = "mast"
-    weights = ranges.get("mounts")
-    if weights:
-        p = np.array([float(weights.get(m, 0.0)) for m in MOUNTS])
+    weights = ranges.mounts
+    if weights is not None:
+        p = np.array([float(getattr(weights, m)) for m in MOUNTS])
         mount = MOUNTS[int(rng.choice(len(MOUNTS), p=p / p.sum()))]
-    target_poly = np.asarray(ranges["target"], dtype=float)
+    target_poly = np.asarray(ranges.target, dtype=float)
     dense = _dense_cells(people_xy)
     half = None if extent is None else np.asarray(extent, dtype=float) / 2.0 - 0.5
     best, best_score = None, -1.0
@@ -285,7 +282,7 @@ def _people_in_view(camera: Camera, people_xy: np.ndarray, grid: tuple[int, int]
     return float(seen)
 
 
-def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, preset: dict, free: FreeSpace,
+def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, preset: Preset, free: FreeSpace,
             frames: int, fps: float, rng: np.random.Generator) -> list[list[PersonState]]:
     """Walk the crowd for ``frames`` frames with :func:`synthgen.scene.motion.simulate`.
 
@@ -294,7 +291,7 @@ def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, p
     """
     track = simulate(np.array([s.position for s in start]), np.array([s.heading for s in start]),
                      radii, np.array([p.height for p in people]), [p.group for p in people],
-                     preset.get("goals", []), free, frames, fps, rng)
+                     preset.goals, free, frames, fps, rng)
     # idling: standing people turn a little (a few degrees, every few seconds) and cheering
     # people wave; their feet stay where they are
     idle_phase = rng.uniform(0, 2 * np.pi, len(start))
@@ -324,12 +321,12 @@ def animate(people: list[Person], start: list[PersonState], radii: np.ndarray, p
 
 
 
-def _anny_bodies(people: list[Person], preset: dict, seed: int):
+def _anny_bodies(people: list[Person], preset: Preset, seed: int):
     """Give every person an anny body (phenotype from the preset's ``[people]`` mix, its own random
     stream); returns ``footprint(person, pose) -> radius`` for placement."""
     from synthgen.assets.bodies import anny_model
 
-    bodies = anny_model.sample_bodies(np.random.default_rng([seed, 5]), len(people), preset.get("people") or None)
+    bodies = anny_model.sample_bodies(np.random.default_rng([seed, 5]), len(people), dataclasses.asdict(preset.people))
     heights, _ = anny_model.measure(bodies)
     for person, body, h in zip(people, bodies, heights):
         person.body = {**body, "topology": anny_model.TOPOLOGIES[0], "stature_m": round(float(h), 4)}

@@ -179,7 +179,12 @@ class CameraEffectsRanges:
 
 @dataclass(frozen=True)
 class Preset:
-    """A whole preset file (see ``docs/presets.md``)."""
+    """A whole preset file (see ``docs/presets.md``).
+
+    Every reader takes the typed fields.  ``table`` is not a key of the file: it is the
+    table as written (as :func:`synthgen.scene.presets.load_preset` completed it), kept only
+    so that :meth:`to_dict` records the preset in ``scene.json`` with the bytes it always had.
+    """
 
     name: str
     ground: Ground
@@ -194,6 +199,35 @@ class Preset:
     camera_effects: CameraEffectsRanges = field(default_factory=CameraEffectsRanges)
     people: PeopleMix = field(default_factory=PeopleMix)
     far_field: FarField | None = None
+    table: dict = field(default_factory=dict, compare=False, repr=False, metadata={"key": False})
+
+    def to_dict(self) -> dict[str, Any]:
+        """The preset as a JSON-safe table: the one it was parsed from (a copy), as ``scene.json``
+        records it; a preset built in code without one records its typed fields."""
+        if self.table:
+            return dict(self.table)
+        return _plain({f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "table"})
+
+    def with_props(self, props: tuple[dict, ...]) -> "Preset":
+        """This preset with ``props`` in place of its props and no ``[[scatter]]`` (scatter expanded)."""
+        table = {**self.table, "props": list(props), "scatter": []} if self.table else {}
+        return dataclasses.replace(self, props=tuple(props), scatter=(), table=table)
+
+
+def preset_from_table(table: dict[str, Any], where: str) -> Preset:
+    """The typed :class:`Preset` of a recorded table (``scene.json``), keeping ``table`` as its record."""
+    return dataclasses.replace(parse(Preset, table, where), table=table)
+
+
+def _plain(value: Any) -> Any:
+    """Dataclasses and tuples -> dicts and lists (JSON-safe)."""
+    if dataclasses.is_dataclass(value):
+        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
 
 
 _LIMITS = {   # value ranges the code relies on, by key path suffix
@@ -262,7 +296,7 @@ def parse(cls: type, data: Any, where: str, path: str = "") -> Any:
     if not isinstance(data, dict):
         raise UsageError(f"{where}: {path or 'the file'} must be a table, got {_show(data)}")
     hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls)}
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.metadata.get("key", True)}
     unknown = sorted(set(data) - set(fields))
     if unknown:
         at = f"{path}: " if path else ""

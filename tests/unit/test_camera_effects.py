@@ -1,4 +1,4 @@
-"""The ``--camera cctv`` effects: sampling, each effect, and bad preset ranges."""
+"""The ``--camera cctv`` camera model (:mod:`synthgen.render.cameras`): sampling, each effect, and bad preset ranges."""
 
 from __future__ import annotations
 
@@ -12,8 +12,9 @@ import pytest
 from synthgen.cli import main
 from synthgen.core.camera import Camera
 from synthgen.errors import UsageError
-from synthgen.render import camera_effects as fx
-from synthgen.render.lens import render_size
+from synthgen.render.cameras import cctv, compression, sampling
+from synthgen.render.cameras import effects as fx
+from synthgen.render.cameras.lens import render_size
 from synthgen.scene.catalog import preset_path
 from synthgen.scene.presets import parse_preset
 from synthgen.scene.schema import CameraEffectsRanges
@@ -22,9 +23,9 @@ W, H = 64, 48
 CAMERA = Camera(W, H, 70.0, np.array([0.0, 0.0, 6.0]), 0.0, 30.0)
 
 
-def effects(seed: int = 3, frames: int = 1, elevation: float = 40.0, **ranges) -> fx.CameraEffects:
+def effects(seed: int = 3, frames: int = 1, elevation: float = 40.0, **ranges) -> sampling.CameraEffects:
     r = replace(CameraEffectsRanges(), **ranges)
-    return fx.sample_camera_effects(r, CAMERA, seed=seed, sun_elevation=elevation, indoor=False, frames=frames,
+    return sampling.sample_camera_effects(r, CAMERA, seed=seed, sun_elevation=elevation, indoor=False, frames=frames,
                                     canvas=render_size(W, H, r.barrel, r.tangential))
 
 
@@ -37,7 +38,7 @@ def test_sampling_is_its_own_deterministic_stream_and_recorded():
     assert d["compression"] == {"codec": "jpeg", "quality": a.jpeg_quality, "encoder": "OpenCV imencode"}
     assert effects(3, frames=5).codec == "h264" and effects(3, frames=5).gop == effects(3, frames=5).gop_frames
     # the stream is np.random.default_rng([seed, 7]): the scene's own streams are untouched
-    assert a.barrel == pytest.approx(np.random.default_rng([3, fx.EFFECTS_STREAM]).uniform(0.01, 0.06))
+    assert a.barrel == pytest.approx(np.random.default_rng([3, sampling.EFFECTS_STREAM]).uniform(0.01, 0.06))
     lo, hi = CameraEffectsRanges().barrel
     assert lo <= a.barrel <= hi and a.dist[0] < 0 and a.dist[1] == a.dist[4] == 0.0
 
@@ -58,12 +59,12 @@ def test_noise_grows_as_light_falls():
     for elevation in (40.0, -3.0, -20.0):
         e = effects(elevation=elevation, downscale=(1.0, 1.0), jpeg_quality=(100.0, 100.0), vignetting=(0.0, 0.0),
                     barrel=(0.0, 0.0), tangential=(0.0, 0.0), chromatic_aberration_px=(0.0, 0.0))
-        camera = fx.CctvCamera(e, CAMERA, seed=3)
+        camera = cctv.CctvCamera(e, CAMERA, seed=3)
         out, state = camera.rgb(flat, 0)
         spread[elevation] = out.astype(float).std()
         assert state["sensor"]["gain"] == pytest.approx(e.light_gain * 2 ** state["exposure"]["log2_gain"])
     assert spread[40.0] < spread[-3.0] < spread[-20.0]
-    assert fx.light_gain(40.0) == 1.0 and fx.light_gain(-20.0) > fx.light_gain(-3.0) > fx.light_gain(5.0)
+    assert sampling.light_gain(40.0) == 1.0 and sampling.light_gain(-20.0) > sampling.light_gain(-3.0) > sampling.light_gain(5.0)
 
 
 def test_sensor_noise_variance_follows_the_model():
@@ -103,12 +104,12 @@ def test_vignetting_darkens_the_corners():
 def test_jpeg_and_h264_change_the_image_deterministically():
     rng = np.random.default_rng(0)
     frames = [np.clip(rng.normal(120, 40, (H, W, 3)), 0, 255).astype(np.uint8) for _ in range(6)]
-    jpeg = fx.jpeg_roundtrip(frames[0], 40)
+    jpeg = compression.jpeg_roundtrip(frames[0], 40)
     assert jpeg.shape == frames[0].shape and np.abs(jpeg.astype(int) - frames[0]).mean() > 3
-    np.testing.assert_array_equal(jpeg, fx.jpeg_roundtrip(frames[0], 40))
+    np.testing.assert_array_equal(jpeg, compression.jpeg_roundtrip(frames[0], 40))
 
     def run(items, start):
-        stream = fx.H264Stream(W, H, qp=30, gop=3)
+        stream = compression.H264Stream(W, H, qp=30, gop=3)
         return [stream.roundtrip(f, start + i) for i, f in enumerate(items)]
 
     whole = run(frames, 0)
@@ -123,17 +124,17 @@ def test_a_camera_resumed_from_the_recorded_state_is_byte_identical():
     rng = np.random.default_rng(2)
     frames = [np.clip(rng.normal(90 + 10 * i, 30, (H, W, 3)), 0, 255).astype(np.uint8) for i in range(5)]
     e = effects(frames=5, gop_frames=(2.0, 2.0), barrel=(0.0, 0.0), tangential=(0.0, 0.0))
-    camera = fx.CctvCamera(e, CAMERA, seed=3)
+    camera = cctv.CctvCamera(e, CAMERA, seed=3)
     outs = [camera.rgb(f, i) for i, f in enumerate(frames)]
-    again = fx.CctvCamera(e, CAMERA, seed=3)
+    again = cctv.CctvCamera(e, CAMERA, seed=3)
     meta = {"camera_effects": {"frame": outs[1][1]}}
-    again.restart(2, fx.EffectsState.from_meta(json.loads(json.dumps(meta))))
+    again.restart(2, cctv.EffectsState.from_meta(json.loads(json.dumps(meta))))
     for i in range(2, 5):
         out, state = again.rgb(frames[i], i)
         np.testing.assert_array_equal(out, outs[i][0])
         assert state == outs[i][1]
     with pytest.raises(ValueError):
-        again.restart(3, fx.EffectsState())
+        again.restart(3, cctv.EffectsState())
     with pytest.raises(ValueError):
         again.rgb(frames[0], 0)
 

@@ -16,7 +16,7 @@ from synthgen.scene.sampling import expand_preset
 def festival():
     preset = expand_preset(load_preset("festival_entrance"), np.random.default_rng(0))
     environment = build_environment(preset, 0)
-    walkable = [np.asarray(w["polygon"], dtype=float) for w in preset["walkable"]]
+    walkable = [np.asarray(w.polygon, dtype=float) for w in preset.walkable]
     return preset, walkable, environment.footprints
 
 
@@ -24,8 +24,8 @@ def test_thousand_people_fit_without_overlap(festival):
     preset, walkable, footprints = festival
     rng = np.random.default_rng(1)
     radii = rng.uniform(0.25, 0.42, 1000)
-    free = FreeSpace(walkable, footprints, tuple(preset["ground"]["size"]))
-    slots = place_crowd(radii, free, preset["goals"], rng)
+    free = FreeSpace(walkable, footprints, tuple(preset.ground.size))
+    slots = place_crowd(radii, free, preset.goals, rng)
     xy = np.array([s.position for s in slots])
     d = np.linalg.norm(xy[:, None] - xy[None], axis=2)
     need = radii[:, None] + radii[None] + MARGIN
@@ -44,18 +44,18 @@ def test_thousand_people_fit_without_overlap(festival):
 def test_queues_face_the_gate(festival):
     preset, walkable, footprints = festival
     rng = np.random.default_rng(2)
-    free = FreeSpace(walkable, footprints, tuple(preset["ground"]["size"]))
-    slots = place_crowd(np.full(200, 0.3), free, preset["goals"], rng)
-    gate = next(g for g in preset["goals"] if g["kind"] == "gate")
+    free = FreeSpace(walkable, footprints, tuple(preset.ground.size))
+    slots = place_crowd(np.full(200, 0.3), free, preset.goals, rng)
+    gate = next(g for g in preset.goals if g.kind == "gate")
     queue = [s for s in slots if s.group == "queue"]
     assert len(queue) >= 20
-    facing = [np.array([np.cos(s.heading), np.sin(s.heading)]) @ (np.asarray(gate["position"]) - s.position)
-              / np.linalg.norm(np.asarray(gate["position"]) - s.position) for s in queue]
+    facing = [np.array([np.cos(s.heading), np.sin(s.heading)]) @ (np.asarray(gate.position) - s.position)
+              / np.linalg.norm(np.asarray(gate.position) - s.position) for s in queue]
     assert np.median(facing) > 0.8
 
 
 def test_too_many_people_is_a_clear_error(festival):
     preset, walkable, footprints = festival
-    free = FreeSpace([walkable[0]], footprints, tuple(preset["ground"]["size"]))
+    free = FreeSpace([walkable[0]], footprints, tuple(preset.ground.size))
     with pytest.raises(PlacementError, match="too small"):
         place_crowd(np.full(3000, 0.4), free, [], np.random.default_rng(0))

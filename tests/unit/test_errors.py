@@ -113,8 +113,7 @@ def test_shipped_presets_pass_the_schema():
     from synthgen.scene.presets import available_presets, load_preset, parse_preset
 
     for name in available_presets():
-        table = load_preset(name)
-        typed = parse_preset({k: v for k, v in table.items() if not k.startswith("_")}, name)
+        typed = parse_preset(load_preset(name).to_dict(), name)
         assert typed.name == name and typed.walkable and typed.camera.target
 
 

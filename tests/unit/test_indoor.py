@@ -17,13 +17,13 @@ SEEDS = (0, 1, 2)
 
 
 @pytest.fixture(scope="module")
-def preset() -> dict:
+def preset():
     return load_preset(NAME)
 
 
 @pytest.fixture(scope="module")
 def room(preset) -> dict:
-    rooms = [p for p in preset["props"] if p["kind"] == "room"]
+    rooms = [p for p in preset.props if p["kind"] == "room"]
     assert len(rooms) == 1
     return rooms[0]
 
@@ -43,9 +43,9 @@ def _interior(room: dict, inset: float = 0.0) -> np.ndarray:
 
 
 def test_preset_parses(preset, room):
-    assert preset["name"] == NAME and isinstance(preset["description"], str)
-    ground = preset["ground"]
-    assert ground["size"] == [12.0, 12.0] and ground["material"] == "wood"
+    assert preset.name == NAME and isinstance(preset.description, str)
+    ground = preset.ground
+    assert ground.size == (12.0, 12.0) and ground.material == "wood"
     for material in ("wood", "carpet", "tiles"):
         rgb = GROUND_COLORS[material]
         assert len(rgb) == 3 and all(0.0 <= c <= 1.0 for c in rgb)
@@ -54,15 +54,15 @@ def test_preset_parses(preset, room):
     assert room["position"] == [0.0, 0.0]
     w, d, h = room["size"]
     assert 4.0 <= w <= 8.0 and 4.0 <= d <= 8.0 and 2.5 <= h <= 3.2
-    crowd = preset["crowd"]
-    assert crowd == {"default": 6, "queue_fraction": 0.0, "cluster_fraction": 0.5, "max": 8}
-    for goal in preset["goals"]:
-        assert goal["kind"] in ("stall", "exit") and 0.0 <= goal["queue_direction_deg"] < 360.0
-        assert points_in_polygon(np.array([goal["position"]]), _interior(room))[0]
+    crowd = preset.crowd
+    assert (crowd.default, crowd.queue_fraction, crowd.cluster_fraction, crowd.max) == (6, 0.0, 0.5, 8)
+    for goal in preset.goals:
+        assert goal.kind in ("stall", "exit") and 0.0 <= goal.queue_direction_deg < 360.0
+        assert points_in_polygon(np.array([goal.position]), _interior(room))[0]
 
 
 def test_preset_has_furniture(preset):
-    kinds = [p["kind"] for p in preset["props"]]
+    kinds = [p["kind"] for p in preset.props]
     for kind in ("room", "sofa", "table", "chair", "shelf", "cabinet", "desk", "tv", "rug", "plant", "floor_lamp"):
         assert kind in kinds, kind
     assert kinds.count("chair") >= 4 and kinds.count("plant") >= 2
@@ -70,7 +70,7 @@ def test_preset_has_furniture(preset):
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_every_prop_builds_inside_the_room(preset, room, seed):
-    for i, spec in enumerate(preset["props"]):
+    for i, spec in enumerate(preset.props):
         geo = build_prop(spec, np.random.default_rng([seed, 3, i]), index=i)   # the generator build_environment uses
         assert geo.parts
         if spec["kind"] == "room":
@@ -85,44 +85,44 @@ def test_every_prop_builds_inside_the_room(preset, room, seed):
 
 
 def test_camera_table(preset):
-    cam = preset["camera"]
-    assert cam["mode"] == "handheld"
-    assert cam["height_m"] == [1.3, 1.8]
-    assert cam["pitch_deg"] == [-5.0, 25.0]
-    assert cam["hfov_deg"] == [55.0, 65.0]
-    assert cam["roll_deg"] == [-4.0, 4.0]
+    cam = preset.camera
+    assert cam.mode == "handheld"
+    assert cam.height_m == (1.3, 1.8)
+    assert cam.pitch_deg == (-5.0, 25.0)
+    assert cam.hfov_deg == (55.0, 65.0)
+    assert cam.roll_deg == (-4.0, 4.0)
     for key in ("region", "target"):
-        poly = np.asarray(cam[key], dtype=float)
+        poly = np.asarray(getattr(cam, key), dtype=float)
         assert poly.ndim == 2 and poly.shape[1] == 2 and len(poly) >= 3 and polygon_area(poly) > 0.5, key
 
 
 def test_camera_region_inside_room_and_clear(preset, room, environment):
     _, env = environment
-    region = np.asarray(preset["camera"]["region"], dtype=float)
+    region = np.asarray(preset.camera.region, dtype=float)
     # >= 0.6 m from every wall: inside the interior shrunk by 0.6 m
     assert np.all(points_in_polygon(region, _interior(room, 0.6 - 1e-9)))
     for fp in env.footprints:
         assert not polygons_intersect(region, fp), f"camera region intersects a footprint {fp.round(2).tolist()}"
-    target = np.asarray(preset["camera"]["target"], dtype=float)
+    target = np.asarray(preset.camera.target, dtype=float)
     assert np.all(points_in_polygon(target, _interior(room, 0.05)))
 
 
 def test_camera_region_keeps_clear_of_people(preset):
     # people stand on the walkable patches; their bodies (<= 0.35 m) must stay out of the operator's region
-    region = np.asarray(preset["camera"]["region"], dtype=float)
+    region = np.asarray(preset.camera.region, dtype=float)
     lo, hi = region.min(0) - 0.35, region.max(0) + 0.35
     grown = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
-    for k, w in enumerate(preset["walkable"]):
-        assert not polygons_intersect(grown, np.asarray(w["polygon"], float)), f"walkable[{k}] too close to the camera"
+    for k, w in enumerate(preset.walkable):
+        assert not polygons_intersect(grown, np.asarray(w.polygon, float)), f"walkable[{k}] too close to the camera"
 
 
 def test_walkable_clear_of_footprints(preset, room, environment):
     seed, env = environment
     inner = _interior(room, 0.05)
     total = 0.0
-    for k, w in enumerate(preset["walkable"]):
-        poly = np.asarray(w["polygon"], dtype=float)
-        assert w["weight"] > 0 and np.all(points_in_polygon(poly, inner)), f"walkable[{k}] outside the room"
+    for k, w in enumerate(preset.walkable):
+        poly = np.asarray(w.polygon, dtype=float)
+        assert w.weight > 0 and np.all(points_in_polygon(poly, inner)), f"walkable[{k}] outside the room"
         for fp in env.footprints:
             assert not polygons_intersect(poly, fp), f"seed {seed}: walkable[{k}] intersects footprint {fp.round(2).tolist()}"
         total += polygon_area(poly)
@@ -152,8 +152,8 @@ def _exit_distance(origin: np.ndarray, dirs: np.ndarray, lo: np.ndarray, hi: np.
 
 def test_handheld_views_see_nyu_depths(preset, room):
     """From the camera region, every image ray leaves the room box between 0.5 and 10 m."""
-    cam = preset["camera"]
-    region, target = (np.asarray(cam[k], dtype=float) for k in ("region", "target"))
+    cam = preset.camera
+    region, target = (np.asarray(getattr(cam, k), dtype=float) for k in ("region", "target"))
     (w, d, h) = room["size"]
     lo, hi = np.array([-w / 2, -d / 2, 0.0]), np.array([w / 2, d / 2, h])
     rng = np.random.default_rng(0)
@@ -162,8 +162,8 @@ def test_handheld_views_see_nyu_depths(preset, room):
         xy = region.min(0) + rng.uniform(size=2) * np.ptp(region, axis=0)
         look = target.min(0) + rng.uniform(size=2) * np.ptp(target, axis=0)
         yaw = np.degrees(np.arctan2(*(look - xy)[::-1])) + rng.normal(0, 8.0)
-        camera = synthgen.core.camera.Camera(W, H, rng.uniform(*cam["hfov_deg"]), np.array([*xy, rng.uniform(*cam["height_m"])]),
-                                        yaw, rng.uniform(*cam["pitch_deg"]), rng.uniform(*cam["roll_deg"]))
+        camera = synthgen.core.camera.Camera(W, H, rng.uniform(*cam.hfov_deg), np.array([*xy, rng.uniform(*cam.height_m)]),
+                                        yaw, rng.uniform(*cam.pitch_deg), rng.uniform(*cam.roll_deg))
         u, v = np.meshgrid([0, W - 1, (W - 1) / 2], [0, H - 1, (H - 1) / 2])
         rays = np.linalg.solve(camera.K, np.stack([u.ravel(), v.ravel(), np.ones(u.size)])).T @ camera.rotation
         rays /= np.linalg.norm(rays, axis=1, keepdims=True)
@@ -176,10 +176,10 @@ def test_sample_scene_with_handheld_camera(preset, room):
         pytest.skip("the handheld camera sampler is not implemented yet")
     from synthgen.scene.sampling import sample_scene
 
-    region = np.asarray(preset["camera"]["region"], dtype=float)
-    walkable = [np.asarray(w["polygon"], dtype=float) for w in preset["walkable"]]
+    region = np.asarray(preset.camera.region, dtype=float)
+    walkable = [np.asarray(w.polygon, dtype=float) for w in preset.walkable]
     for seed in SEEDS:
-        scene = sample_scene(preset, seed=seed, crowd=preset["crowd"]["default"], hours=(10.0, 16.0), width=64, height=48)
+        scene = sample_scene(preset, seed=seed, crowd=preset.crowd.default, hours=(10.0, 16.0), width=64, height=48)
         cam = scene.camera
         assert points_in_polygon(cam.position[None, :2], region)[0]
         assert 1.3 <= cam.position[2] <= 1.8 and 55.0 <= cam.hfov_deg <= 65.0 and -5.0 <= cam.pitch_deg <= 25.0

@@ -8,7 +8,7 @@ import pytest
 
 from synthgen.core import lens as lensmath
 from synthgen.core.camera import Camera
-from synthgen.render.lens import LensWarp, corner_radius, needed_pad, render_size, wide_camera
+from synthgen.render.cameras.lens import LensWarp, corner_radius, needed_pad, render_size, wide_camera
 
 W, H = 64, 48
 DISTS = [

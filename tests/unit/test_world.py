@@ -21,6 +21,7 @@ from synthgen.scene.crowd import FreeSpace, place_crowd
 from synthgen.scene.model import Scene, build_environment
 from synthgen.scene.presets import load_preset, load_scene, parse_preset, pick_preset
 from synthgen.scene.sampling import choose_camera, sample_scene
+from synthgen.scene.schema import CameraRanges, parse
 from synthgen.scene.weather import Weather
 
 OUTDOOR = ("festival_entrance", "plaza", "street", "station_square")
@@ -50,8 +51,8 @@ def _hits(origins: np.ndarray, dirs: np.ndarray, vertices: np.ndarray, faces: np
 @pytest.fixture(scope="module")
 def far_field():
     preset = load_preset("festival_entrance")
-    far = preset["far_field"]
-    parts = build_far_field(preset["ground"]["size"], np.random.default_rng([3, 6]), **far)
+    far = dataclasses.asdict(preset.far_field)
+    parts = build_far_field(preset.ground.size, np.random.default_rng([3, 6]), **far)
     return preset, parts
 
 
@@ -96,7 +97,7 @@ def test_far_field_continues_the_ground_without_a_seam():
     env = build_environment(preset, 5)
     v = np.concatenate([np.asarray(p.mesh.vertices) for p in env.parts if p.semantic == "ground"])
     v = v[v[:, 2] == 0.0]   # the grid and the ring (path patches lie 1 cm above)
-    half = np.asarray(preset["ground"]["size"]) / 2
+    half = np.asarray(preset.ground.size) / 2
     border = (np.isclose(np.abs(v[:, 0]), half[0]) & (np.abs(v[:, 1]) <= half[1])) | \
         (np.isclose(np.abs(v[:, 1]), half[1]) & (np.abs(v[:, 0]) <= half[0]))
     # the ground grid's border vertices appear twice: once in the grid, once as the ring's inner edge
@@ -106,7 +107,7 @@ def test_far_field_continues_the_ground_without_a_seam():
 
 def test_environment_without_far_field_is_unchanged():
     preset = load_preset("plaza")
-    bare = {k: v for k, v in preset.items() if k != "far_field"}
+    bare = dataclasses.replace(preset, far_field=None)
     with_far, without = build_environment(preset, 2), build_environment(bare, 2)
     near = {(p.semantic, p.material): len(p.mesh.faces) for p in without.parts}
     far = {(p.semantic, p.material): len(p.mesh.faces) for p in with_far.parts}
@@ -116,9 +117,10 @@ def test_environment_without_far_field_is_unchanged():
 
 # ---------------------------------------------------------------- camera mounts
 
-def _ranges(mounts: dict) -> dict:
-    return {"target": [[-5.0, -5.0], [5.0, -5.0], [5.0, 5.0], [-5.0, 5.0]], "height_m": [5.0, 10.0],
-            "pitch_deg": [20.0, 40.0], "hfov_deg": [50.0, 80.0], "azimuth_deg": [0.0, 360.0], "mounts": mounts}
+def _ranges(mounts: dict | None) -> CameraRanges:
+    table = {"target": [[-5.0, -5.0], [5.0, -5.0], [5.0, 5.0], [-5.0, 5.0]], "height_m": [5.0, 10.0],
+             "pitch_deg": [20.0, 40.0], "hfov_deg": [50.0, 80.0], "azimuth_deg": [0.0, 360.0]}
+    return parse(CameraRanges, {**table, **({"mounts": mounts} if mounts is not None else {})}, "test", "camera")
 
 
 def test_camera_mounts_follow_the_preset_weights():
@@ -144,26 +146,25 @@ def test_camera_mounts_follow_the_preset_weights():
 
 
 def test_no_mounts_table_keeps_the_mast_camera():
-    ranges = _ranges({})
-    del ranges["mounts"]
+    ranges = _ranges(None)
     rng = np.random.default_rng(1)
     assert {choose_camera(ranges, 64, 48, np.empty((0, 2)), [], rng).mount for _ in range(20)} == {"mast"}
 
 
 def test_every_shipped_outdoor_preset_mixes_level_cameras():
     for name in OUTDOOR:
-        mounts = load_preset(name)["camera"]["mounts"]
-        assert set(mounts) <= set(MOUNTS) and mounts.get("pole", 0) + mounts.get("handheld", 0) > 0, name
+        mounts = load_preset(name).camera.mounts
+        assert mounts is not None and mounts.pole + mounts.handheld > 0, name
 
 
 # ---------------------------------------------------------------- dense crowds
 
 def test_packed_fraction_fills_the_stage_front():
     preset = load_preset("festival_entrance")
-    free = FreeSpace([np.asarray(w["polygon"], float) for w in preset["walkable"]],
-                     build_environment({**preset, "far_field": None}, 0).footprints, tuple(preset["ground"]["size"]))
+    free = FreeSpace([np.asarray(w.polygon, float) for w in preset.walkable],
+                     build_environment(dataclasses.replace(preset, far_field=None), 0).footprints, tuple(preset.ground.size))
     radii = np.full(400, 0.25)
-    slots = place_crowd(radii, free, preset["goals"], np.random.default_rng(0), queue_fraction=0.0,
+    slots = place_crowd(radii, free, preset.goals, np.random.default_rng(0), queue_fraction=0.0,
                         cluster_fraction=0.6, packed_fraction=0.5)
     stage = np.array([0.0, 41.5])
     near = sum(np.hypot(*(s.position - stage)) < 12.0 for s in slots)
@@ -178,11 +179,11 @@ def test_packed_fraction_fills_the_stage_front():
 @pytest.mark.parametrize("name", ["street", "station_square"])
 def test_new_presets_load_validate_and_sample(name):
     preset = load_preset(name)
-    assert name in available_presets() and not preset.get("indoor")
-    parse_preset({k: v for k, v in preset.items() if not k.startswith("_")}, name)
-    assert preset["far_field"]["radius_m"] >= 1000
+    assert name in available_presets() and not preset.indoor
+    parse_preset(preset.to_dict(), name)
+    assert preset.far_field.radius_m >= 1000
     scene = sample_scene(preset, seed=3, crowd=60, hours=(12.0, 12.0), width=64, height=48)
-    assert len(scene.people) == 60 and scene.preset["name"] == name
+    assert len(scene.people) == 60 and scene.preset.name == name
     env = scene.geometry()
     mats = {p.material for p in env.parts}
     assert {"asphalt", "glass", "facade"} <= mats
@@ -191,7 +192,7 @@ def test_new_presets_load_validate_and_sample(name):
 
 def test_street_has_shop_fronts():
     preset = load_preset("street")
-    assert sum(1 for p in preset["props"] if p["kind"] == "building" and p.get("shops")) >= 10
+    assert sum(1 for p in preset.props if p["kind"] == "building" and p.get("shops")) >= 10
     env = build_environment(preset, 1)
     assert ("tent", "canvas") in {(p.semantic, p.material) for p in env.parts}      # awnings
     assert ("prop", "emissive") in {(p.semantic, p.material) for p in env.parts}    # lit signs
@@ -222,7 +223,7 @@ def test_mix_draws_one_preset_per_sequence_by_weight():
     config = RenderConfig(scene="mix", seed=21, crowd=5, resolution=(32, 24))
     job = RenderJob(Path("/nonexistent"), config, next(iter(presets.values())), 5, (12.0, 12.0), frozenset(),
                     presets, w)
-    names = {job.preset_of(s)["name"] for s in range(16)}
+    names = {job.preset_of(s).name for s in range(16)}
     assert len(names) >= 3
 
 
@@ -273,7 +274,7 @@ def test_weather_mix_is_drawn_per_sequence_and_indoor_stays_clear():
 # ---------------------------------------------------------------- preset errors
 
 def _table(**changes) -> dict:
-    table = {k: v for k, v in load_preset("plaza").items() if not k.startswith("_")}
+    table = load_preset("plaza").to_dict()
     return {**table, **changes}
 
 

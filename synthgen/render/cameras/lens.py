@@ -13,7 +13,8 @@ sequence) and resamples:
 * RGB (linear light) bilinearly, with a per-channel radial scale for lateral
   chromatic aberration.
 
-The math of the lens model is :mod:`synthgen.core.lens`.
+The math of the lens model is :mod:`synthgen.core.lens` (numpy only, shared with readers and
+back-projection); this module is the resampling the render does with it.
 """
 
 from __future__ import annotations
