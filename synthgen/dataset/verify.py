@@ -36,7 +36,7 @@ import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 import numpy as np
 
@@ -140,6 +140,10 @@ def mask_extents(instance: np.ndarray) -> dict[int, tuple[list[int], int]]:
             for s, a, b, c, d, n in zip(starts, x0, y0, x1, y1, counts)}
 
 
+#: ``add(pass_name, message)``: record a problem of one frame's pass (or ``"meta"``).
+_Add = Callable[[str, str], None]
+
+
 def check_frame(root: str | os.PathLike, sequence: int, frame: int, context: dict[str, Any],
                 entry: dict[str, Any] | None = None) -> list[Problem]:
     """All contract violations of one frame.
@@ -163,51 +167,68 @@ def check_frame(root: str | os.PathLike, sequence: int, frame: int, context: dic
         except fmt.FormatError as exc:
             add(name, _strip(str(exc), path))
 
-    # ---- metadata
-    meta = data.get("meta")
-    shape = None
-    people: list[dict[str, Any]] | None = None
-    if meta is not None:
-        if not isinstance(meta, dict):
-            add("meta", "not a JSON object")
-            meta = None
-        else:
-            if meta.get("sequence") != sequence or meta.get("frame") != frame:
-                add("meta", f"names sequence {meta.get('sequence')!r} frame {meta.get('frame')!r}")
-            w, h = meta.get("width"), meta.get("height")
-            if isinstance(w, int) and isinstance(h, int) and w > 0 and h > 0:
-                shape = (h, w)
-                res = context.get("resolution")
-                if res is not None and (w, h) != tuple(res):
-                    add("meta", f"width x height {w}x{h} differs from the dataset resolution {res[0]}x{res[1]}")
-            else:
-                add("meta", f"bad width/height {w!r}/{h!r}")
-            for name, dims in (("K", (3, 3)), ("world_to_camera", (4, 4))):
-                try:
-                    arr = np.asarray(meta.get(name), dtype=np.float64)
-                    good = arr.shape == dims and bool(np.isfinite(arr).all())
-                except (TypeError, ValueError):
-                    good = False
-                if not good:
-                    add("meta", f"{name} is not a finite {dims[0]}x{dims[1]} matrix")
-            if "dist" in meta:   # --camera cctv: OpenCV distortion [k1, k2, p1, p2, k3] of K
-                try:
-                    good = np.asarray(meta["dist"], dtype=np.float64).shape == (5,) and bool(
-                        np.isfinite(np.asarray(meta["dist"], dtype=np.float64)).all())
-                except (TypeError, ValueError):
-                    good = False
-                if not good:
-                    add("meta", "dist is not 5 finite numbers [k1, k2, p1, p2, k3]")
-            if "camera_effects" in meta and not isinstance(meta["camera_effects"], dict):
-                add("meta", "camera_effects is not an object")
-            people = meta.get("people")
-            if not isinstance(people, list) or not all(isinstance(p, dict) and "id" in p for p in people):
-                add("meta", "people is not a list of objects with an id")
-                people = None
+    meta, shape, people = _check_meta(data.get("meta"), sequence, frame, context, add)
     if shape is None:  # fall back on any decoded pass for the shape checks
         shape = next((data[n].shape[:2] for n in fmt.PASSES if n in data), None)
+    _check_shapes(data, shape, add)
+    _check_depth_masks(data, context, add)
+    if data.get("instance") is not None and people is not None:
+        _check_people(data["instance"], people, add)
+    if data.get("semantic") is not None:
+        _check_semantic(data["semantic"], data.get("instance"), data.get("depth"), context, add)
+    if entry is not None and meta is not None:
+        mismatch = _manifest_mismatch(entry, meta, people)
+        if mismatch:
+            problems.append(Problem(key, fmt.MANIFEST_FILE, "manifest line disagrees with the metadata: "
+                                    + ", ".join(mismatch)))
+    return problems
 
-    # ---- shapes and dtypes (dtype is checked by the reader)
+
+def _check_meta(meta: Any, sequence: int, frame: int, context: dict[str, Any],
+                add: _Add) -> tuple[dict[str, Any] | None, tuple[int, int] | None, list[dict[str, Any]] | None]:
+    """The metadata's own checks; returns (meta or None, its (H, W) or None, its people or None)."""
+    if meta is None:
+        return None, None, None
+    if not isinstance(meta, dict):
+        add("meta", "not a JSON object")
+        return None, None, None
+    shape = None
+    if meta.get("sequence") != sequence or meta.get("frame") != frame:
+        add("meta", f"names sequence {meta.get('sequence')!r} frame {meta.get('frame')!r}")
+    w, h = meta.get("width"), meta.get("height")
+    if isinstance(w, int) and isinstance(h, int) and w > 0 and h > 0:
+        shape = (h, w)
+        res = context.get("resolution")
+        if res is not None and (w, h) != tuple(res):
+            add("meta", f"width x height {w}x{h} differs from the dataset resolution {res[0]}x{res[1]}")
+    else:
+        add("meta", f"bad width/height {w!r}/{h!r}")
+    for name, dims in (("K", (3, 3)), ("world_to_camera", (4, 4))):
+        if not _finite_array(meta.get(name), dims):
+            add("meta", f"{name} is not a finite {dims[0]}x{dims[1]} matrix")
+    if "dist" in meta and not _finite_array(meta["dist"], (5,)):   # a lens: OpenCV [k1, k2, p1, p2, k3] of K
+        add("meta", "dist is not 5 finite numbers [k1, k2, p1, p2, k3]")
+    if "camera_effects" in meta and not isinstance(meta["camera_effects"], dict):
+        add("meta", "camera_effects is not an object")
+    people = meta.get("people")
+    if not isinstance(people, list) or not all(isinstance(p, dict) and "id" in p for p in people):
+        add("meta", "people is not a list of objects with an id")
+        people = None
+    return meta, shape, people
+
+
+def _finite_array(value: Any, shape: tuple[int, ...]) -> bool:
+    """Whether ``value`` is an array of ``shape`` of finite numbers."""
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        return False
+    return arr.shape == shape and bool(np.isfinite(arr).all())
+
+
+def _check_shapes(data: dict[str, Any], shape: tuple[int, int] | None, add: _Add) -> None:
+    """Every pass is (H, W) ((H, W, 3) for RGB); a pass of the wrong shape is dropped from ``data``
+    (its dtype is checked by the reader)."""
     for name in fmt.PASSES:
         if name not in data or shape is None:
             continue
@@ -216,107 +237,110 @@ def check_frame(root: str | os.PathLike, sequence: int, frame: int, context: dic
             add(name, f"shape {data[name].shape}, expected {want}")
             del data[name]
 
-    # ---- depth, sky, roi
+
+def _check_depth_masks(data: dict[str, Any], context: dict[str, Any], add: _Add) -> None:
+    """Depth is positive or +inf (never NaN); the sky and ROI masks are 0/255 and follow it."""
     depth = data.get("depth")
-    if depth is not None:
-        nan = np.isnan(depth)
-        if nan.any():
-            add("depth", f"{int(nan.sum())} NaN pixels")
-        finite = np.isfinite(depth)
-        with np.errstate(invalid="ignore"):
-            nonpos = finite & (depth <= 0)
-        if nonpos.any():
-            add("depth", f"{int(nonpos.sum())} pixels with finite depth <= 0")
-        for name, want in (("sky", ~finite), ("roi", finite & (depth <= context["roi_max_depth"]))):
-            mask = data.get(name)
-            if mask is None:
-                continue
-            odd = (mask != 0) & (mask != 255)
-            if odd.any():
-                add(name, f"{int(odd.sum())} pixels neither 0 nor 255")
-            wrong = (mask == 255) != want
-            if wrong.any():
-                rule = ("non-finite depth" if name == "sky"
-                        else f"finite depth <= roi_max_depth ({context['roi_max_depth']:g} m)")
-                add(name, f"differs from {rule} at {int(wrong.sum())} pixels")
+    if depth is None:
+        return
+    nan = np.isnan(depth)
+    if nan.any():
+        add("depth", f"{int(nan.sum())} NaN pixels")
+    finite = np.isfinite(depth)
+    with np.errstate(invalid="ignore"):
+        nonpos = finite & (depth <= 0)
+    if nonpos.any():
+        add("depth", f"{int(nonpos.sum())} pixels with finite depth <= 0")
+    for name, want in (("sky", ~finite), ("roi", finite & (depth <= context["roi_max_depth"]))):
+        mask = data.get(name)
+        if mask is None:
+            continue
+        odd = (mask != 0) & (mask != 255)
+        if odd.any():
+            add(name, f"{int(odd.sum())} pixels neither 0 nor 255")
+        wrong = (mask == 255) != want
+        if wrong.any():
+            rule = ("non-finite depth" if name == "sky"
+                    else f"finite depth <= roi_max_depth ({context['roi_max_depth']:g} m)")
+            add(name, f"differs from {rule} at {int(wrong.sum())} pixels")
 
-    # ---- instance vs people
-    instance = data.get("instance")
-    if instance is not None and people is not None:
-        by_id: dict[int, dict[str, Any]] = {}
-        dup = set()
-        for p in people:
-            pid = int(p["id"])
-            if pid in by_id:
-                dup.add(pid)
-            by_id[pid] = p
-        if dup:
-            add("meta", f"duplicate people ids {_ids(dup)}")
-        if 0 in by_id:
-            add("meta", "a person has id 0 (reserved for 'no person')")
-        extents = mask_extents(instance)
-        unknown = set(extents) - set(by_id)
-        if unknown:
-            add("instance", f"instance ids {_ids(unknown)} are not people in the metadata")
-        bad_box, bad_count, bad_none, bad_vf, bad_joints = [], [], [], [], []
-        for pid, p in by_id.items():
-            box, count = extents.get(pid, (None, 0))
-            meta_box = p.get("bbox")
-            if (meta_box is None) != (box is None):
-                bad_none.append(f"id {pid}: bbox {meta_box}, mask {'absent' if box is None else box}")
-            elif box is not None and list(meta_box) != box:
-                bad_box.append(f"id {pid}: meta {list(meta_box)}, mask {box}")
-            if p.get("visible_pixels") != count:
-                bad_count.append(f"id {pid}: meta {p.get('visible_pixels')}, mask {count}")
-            vf = p.get("visible_fraction")
-            if vf is not None and not (isinstance(vf, (int, float)) and 0.0 <= vf <= 1.0):
-                bad_vf.append(f"id {pid}: {vf!r}")
-            joints = p.get("joints_2d")
-            if joints is not None and not _joints_ok(joints):
-                bad_joints.append(f"id {pid}")
-        for items, what in ((bad_none, "bbox None iff absent from the mask, violated"),
-                            (bad_box, "bbox differs from the mask extent"),
-                            (bad_count, "visible_pixels differs from the mask count"),
-                            (bad_vf, "visible_fraction outside [0, 1]"),
-                            (bad_joints, "joints_2d is not a list of [u, v, visible|occluded|outside]")):
-            if items:
-                detail = "; ".join(items[:_DETAIL]) + ("; ..." if len(items) > _DETAIL else "")
-                add("meta", f"{what} for {len(items)} people ({detail})")
 
-    # ---- semantic
-    semantic = data.get("semantic")
-    if semantic is not None:
-        present = np.flatnonzero(np.bincount(semantic.ravel(), minlength=256))
-        unknown = set(present.tolist()) - context["class_ids"]
-        if unknown:
-            add("semantic", f"class ids {_ids(unknown)} are not in the class map")
-        if instance is not None and context.get("person_class") is not None:
-            wrong = (instance > 0) & (semantic != context["person_class"])
-            if wrong.any():
-                add("semantic", f"{int(wrong.sum())} pixels of people (instance > 0) are not class 'person'")
-        if depth is not None and context.get("sky_class") is not None:
-            wrong = (semantic == context["sky_class"]) != ~np.isfinite(depth)
-            if wrong.any():
-                add("semantic", f"class 'sky' differs from non-finite depth at {int(wrong.sum())} pixels")
+def _check_people(instance: np.ndarray, people: list[dict[str, Any]], add: _Add) -> None:
+    """The people of the metadata against the instance mask: ids, boxes, pixel counts, fractions, joints."""
+    by_id: dict[int, dict[str, Any]] = {}
+    dup = set()
+    for p in people:
+        pid = int(p["id"])
+        if pid in by_id:
+            dup.add(pid)
+        by_id[pid] = p
+    if dup:
+        add("meta", f"duplicate people ids {_ids(dup)}")
+    if 0 in by_id:
+        add("meta", "a person has id 0 (reserved for 'no person')")
+    extents = mask_extents(instance)
+    unknown = set(extents) - set(by_id)
+    if unknown:
+        add("instance", f"instance ids {_ids(unknown)} are not people in the metadata")
+    bad_box, bad_count, bad_none, bad_vf, bad_joints = [], [], [], [], []
+    for pid, p in by_id.items():
+        box, count = extents.get(pid, (None, 0))
+        meta_box = p.get("bbox")
+        if (meta_box is None) != (box is None):
+            bad_none.append(f"id {pid}: bbox {meta_box}, mask {'absent' if box is None else box}")
+        elif box is not None and list(meta_box) != box:
+            bad_box.append(f"id {pid}: meta {list(meta_box)}, mask {box}")
+        if p.get("visible_pixels") != count:
+            bad_count.append(f"id {pid}: meta {p.get('visible_pixels')}, mask {count}")
+        vf = p.get("visible_fraction")
+        if vf is not None and not (isinstance(vf, (int, float)) and 0.0 <= vf <= 1.0):
+            bad_vf.append(f"id {pid}: {vf!r}")
+        joints = p.get("joints_2d")
+        if joints is not None and not _joints_ok(joints):
+            bad_joints.append(f"id {pid}")
+    for items, what in ((bad_none, "bbox None iff absent from the mask, violated"),
+                        (bad_box, "bbox differs from the mask extent"),
+                        (bad_count, "visible_pixels differs from the mask count"),
+                        (bad_vf, "visible_fraction outside [0, 1]"),
+                        (bad_joints, "joints_2d is not a list of [u, v, visible|occluded|outside]")):
+        if items:
+            detail = "; ".join(items[:_DETAIL]) + ("; ..." if len(items) > _DETAIL else "")
+            add("meta", f"{what} for {len(items)} people ({detail})")
 
-    # ---- manifest line vs metadata
-    if entry is not None and meta is not None:
-        mismatch = []
-        if people is not None:
-            visible = sum(1 for p in people if p.get("bbox") is not None)
-            if "people" in entry and entry["people"] != len(people):
-                mismatch.append(f"people {entry['people']} (meta {len(people)})")
-            if "visible_people" in entry and entry["visible_people"] != visible:
-                mismatch.append(f"visible_people {entry['visible_people']} (meta {visible})")
-        if "period" in entry and "period" in meta and entry["period"] != meta["period"]:
-            mismatch.append(f"period {entry['period']!r} (meta {meta['period']!r})")
-        t_m, t_f = entry.get("time_of_day"), meta.get("time_of_day")
-        if isinstance(t_m, (int, float)) and isinstance(t_f, (int, float)) and abs(t_m - t_f) > 1e-3:
-            mismatch.append(f"time_of_day {t_m} (meta {t_f})")
-        if mismatch:
-            problems.append(Problem(key, fmt.MANIFEST_FILE, "manifest line disagrees with the metadata: "
-                                    + ", ".join(mismatch)))
-    return problems
+
+def _check_semantic(semantic: np.ndarray, instance: np.ndarray | None, depth: np.ndarray | None,
+                    context: dict[str, Any], add: _Add) -> None:
+    """Semantic ids are in the class map; people pixels are 'person', sky pixels are non-finite depth."""
+    present = np.flatnonzero(np.bincount(semantic.ravel(), minlength=256))
+    unknown = set(present.tolist()) - context["class_ids"]
+    if unknown:
+        add("semantic", f"class ids {_ids(unknown)} are not in the class map")
+    if instance is not None and context.get("person_class") is not None:
+        wrong = (instance > 0) & (semantic != context["person_class"])
+        if wrong.any():
+            add("semantic", f"{int(wrong.sum())} pixels of people (instance > 0) are not class 'person'")
+    if depth is not None and context.get("sky_class") is not None:
+        wrong = (semantic == context["sky_class"]) != ~np.isfinite(depth)
+        if wrong.any():
+            add("semantic", f"class 'sky' differs from non-finite depth at {int(wrong.sum())} pixels")
+
+
+def _manifest_mismatch(entry: dict[str, Any], meta: dict[str, Any],
+                       people: list[dict[str, Any]] | None) -> list[str]:
+    """Where the frame's manifest line disagrees with its metadata (people, visible people, period, hour)."""
+    mismatch = []
+    if people is not None:
+        visible = sum(1 for p in people if p.get("bbox") is not None)
+        if "people" in entry and entry["people"] != len(people):
+            mismatch.append(f"people {entry['people']} (meta {len(people)})")
+        if "visible_people" in entry and entry["visible_people"] != visible:
+            mismatch.append(f"visible_people {entry['visible_people']} (meta {visible})")
+    if "period" in entry and "period" in meta and entry["period"] != meta["period"]:
+        mismatch.append(f"period {entry['period']!r} (meta {meta['period']!r})")
+    t_m, t_f = entry.get("time_of_day"), meta.get("time_of_day")
+    if isinstance(t_m, (int, float)) and isinstance(t_f, (int, float)) and abs(t_m - t_f) > 1e-3:
+        mismatch.append(f"time_of_day {t_m} (meta {t_f})")
+    return mismatch
 
 
 def _joints_ok(joints: Any) -> bool:

@@ -38,22 +38,21 @@ from typing import Any
 import numpy as np
 
 from synthgen.tools import colorize
+from synthgen.tools.depth_histogram import add_depths, depth_percentiles, empty_counts, per_decade, plot_limits
 from synthgen.tools.world_stats import WorldStats, world_figure
 from synthgen.dataset import format as fmt
 from synthgen.dataset import Dataset, Frame, open_dataset
 
 PERIODS = ("day", "twilight", "night")
 PERIOD_COLORS = {"day": "#e8a33c", "twilight": "#8e5bc2", "night": "#1f3b73", "other": "#777777"}
-#: Log-spaced depth bin edges (metres) of the statistics histogram.
-DEPTH_EDGES = np.geomspace(0.1, 1e5, 801)
 PERCENTILES = (1, 5, 25, 50, 75, 95, 99)
 
 
 @dataclass
 class DepthStats:
-    """Streaming depth statistics of one period (histogram on :data:`DEPTH_EDGES`)."""
+    """Streaming depth statistics of one period (histogram: :mod:`synthgen.tools.depth_histogram`)."""
 
-    counts: np.ndarray = field(default_factory=lambda: np.zeros(len(DEPTH_EDGES) - 1, np.int64))
+    counts: np.ndarray = field(default_factory=empty_counts)
     pixels: int = 0
     sky: int = 0
     beyond_roi: int = 0
@@ -64,9 +63,7 @@ class DepthStats:
         self.pixels += depth.size
         self.sky += depth.size - finite.size
         self.beyond_roi += int(np.count_nonzero(finite > roi_max_depth))
-        idx = np.searchsorted(DEPTH_EDGES, np.clip(finite, DEPTH_EDGES[0], DEPTH_EDGES[-1] * 0.999999),
-                              side="right") - 1
-        self.counts += np.bincount(idx, minlength=len(self.counts))[: len(self.counts)]
+        add_depths(self.counts, finite)
         self.frames += 1
 
     def merge(self, other: "DepthStats") -> None:
@@ -82,12 +79,7 @@ class DepthStats:
 
     def percentiles(self, qs=PERCENTILES) -> dict[int, float]:
         """Depth percentiles of the finite pixels (log-interpolated within a bin)."""
-        total = self.counts.sum()
-        if total == 0:
-            return {q: float("nan") for q in qs}
-        cum = np.concatenate([[0], np.cumsum(self.counts)]) / total
-        logs = np.log(DEPTH_EDGES)
-        return {q: float(np.exp(np.interp(q / 100.0, cum, logs))) for q in qs}
+        return depth_percentiles(self.counts, qs)
 
 
 @dataclass
@@ -440,29 +432,19 @@ def _figure(width: float, height: float, ncols: int, width_ratios=None):
 def depth_histogram_figure(result: InspectResult):
     """Finite-depth distribution per period (log x), ROI line, and sky / beyond-ROI / in-ROI shares."""
     fig, (ax, bx) = _figure(11, 4.4, 2, width_ratios=[3, 1.2])
-    edges = DEPTH_EDGES
-    # coarser bins for the plot: 8 fine bins each (about 14 % wide, 16 per decade)
-    k = 8
-    coarse = edges[::k]
-    decades = np.diff(np.log10(coarse))
     roi = result.roi_max_depth
-    all_d = result.all_depth
-    nz = np.flatnonzero(all_d.counts)
     shown = [name for name, s in result.depth.items() if s.pixels]
     for name in shown:
         s = result.depth[name]
-        counts = s.counts[: (len(s.counts) // k) * k].reshape(-1, k).sum(axis=1)
-        density = counts / max(s.pixels, 1) / decades[: len(counts)]
+        edges, density = per_decade(s.counts, s.pixels)
         in_roi = 100 * (s.finite - s.beyond_roi) / max(s.finite, 1)
-        ax.stairs(density, coarse[: len(counts) + 1], color=PERIOD_COLORS.get(name, "#777"), lw=1.8,
+        ax.stairs(density, edges, color=PERIOD_COLORS.get(name, "#777"), lw=1.8,
                   label=f"{name} ({s.frames} frames; {in_roi:.1f}% of finite depth <= {roi:g} m)")
     ax.axvline(roi, color="crimson", ls="--", lw=1.4)
     ax.text(roi * 1.08, 0.5, f"roi_max_depth = {roi:g} m", transform=ax.get_xaxis_transform(), color="crimson",
             va="center", ha="left", rotation=90, fontsize=9)
     ax.set_xscale("log")
-    lo = max(0.3, edges[nz[0]] / 1.5) if nz.size else 0.5
-    hi = max(roi * 4, edges[nz[-1] + 1] * 1.5) if nz.size else roi * 4
-    ax.set_xlim(lo, hi)
+    ax.set_xlim(*plot_limits(result.all_depth.counts, roi))
     ax.set_ylim(0, None)
     ax.set_xlabel("depth (m, log scale)")
     ax.set_ylabel("fraction of the period's pixels per decade")

@@ -25,8 +25,8 @@ from typing import Any
 
 import numpy as np
 
-#: Log-spaced depth bin edges (metres) of the finite-depth histogram (1.7 % wide bins).
-WORLD_DEPTH_EDGES = np.geomspace(0.1, 1e5, 801)
+from synthgen.tools.depth_histogram import add_depths, depth_percentiles, empty_counts, per_decade, plot_limits
+
 #: Depth percentiles reported.
 WORLD_PERCENTILES = (5, 25, 50, 75, 95)
 #: A frame "has" sky / far field when at least this fraction of its pixels is.
@@ -92,7 +92,7 @@ class WorldStats:
     frames_with_sky, frames_with_beyond : int
         Frames with at least :data:`FRAME_SHARE_THRESHOLD` of their pixels sky / beyond the ROI.
     counts : (800,) int64
-        Finite-depth histogram on :data:`WORLD_DEPTH_EDGES`.
+        Finite-depth histogram (:mod:`synthgen.tools.depth_histogram`).
     sky_per_frame, beyond_per_frame : list of float
         Each frame's sky and beyond-ROI fraction, in the order added.
     presets, weather : dict of str to int
@@ -107,7 +107,7 @@ class WorldStats:
     beyond_roi: int = 0
     frames_with_sky: int = 0
     frames_with_beyond: int = 0
-    counts: np.ndarray = field(default_factory=lambda: np.zeros(len(WORLD_DEPTH_EDGES) - 1, np.int64))
+    counts: np.ndarray = field(default_factory=empty_counts)
     sky_per_frame: list[float] = field(default_factory=list)
     beyond_per_frame: list[float] = field(default_factory=list)
     presets: dict[str, int] = field(default_factory=dict)
@@ -143,9 +143,7 @@ class WorldStats:
         self.beyond_per_frame.append(beyond_f)
         self.frames_with_sky += sky_f >= FRAME_SHARE_THRESHOLD
         self.frames_with_beyond += beyond_f >= FRAME_SHARE_THRESHOLD
-        edges = WORLD_DEPTH_EDGES
-        idx = np.searchsorted(edges, np.clip(finite, edges[0], edges[-1] * 0.999999), side="right") - 1
-        self.counts += np.bincount(idx, minlength=len(self.counts))[: len(self.counts)]
+        add_depths(self.counts, finite)
         preset, weather = frame_preset(meta), frame_weather(meta)
         self.presets[preset] = self.presets.get(preset, 0) + 1
         self.weather[weather] = self.weather.get(weather, 0) + 1
@@ -161,12 +159,7 @@ class WorldStats:
 
     def percentiles(self, qs=WORLD_PERCENTILES) -> dict[int, float]:
         """Percentiles ``qs`` of the finite depth, metres (log-interpolated in a bin; nan when none)."""
-        total = self.counts.sum()
-        if total == 0:
-            return {q: float("nan") for q in qs}
-        cum = np.concatenate([[0], np.cumsum(self.counts)]) / total
-        logs = np.log(WORLD_DEPTH_EDGES)
-        return {q: float(np.exp(np.interp(q / 100.0, cum, logs))) for q in qs}
+        return depth_percentiles(self.counts, qs)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary: fractions (0..1), frame shares against :data:`TARGETS`, percentiles (m), mixes.
@@ -236,14 +229,11 @@ def world_figure(stats: WorldStats):
     ax, fx, px, wx = fig.subplots(1, 4, gridspec_kw={"width_ratios": [2.4, 1.6, 1.1, 1.1]})
     roi = stats.roi_max_depth
     # depth: fraction of all pixels per decade, 16 bins per decade
-    k = 8
-    edges = WORLD_DEPTH_EDGES[::k]
-    counts = stats.counts[: (len(stats.counts) // k) * k].reshape(-1, k).sum(axis=1)
-    density = counts / max(stats.pixels, 1) / np.diff(np.log10(edges))[: len(counts)]
+    edges, density = per_decade(stats.counts, stats.pixels)
     near = edges[:-1] < roi
-    ax.stairs(np.where(near, density, 0), edges[: len(counts) + 1], fill=True, color="#5b9bd5", alpha=0.8,
+    ax.stairs(np.where(near, density, 0), edges, fill=True, color="#5b9bd5", alpha=0.8,
               label=f"ROI (<= {roi:g} m) {100 * stats.fraction('roi'):.1f}% of pixels")
-    ax.stairs(np.where(near, 0, density), edges[: len(counts) + 1], fill=True, color="#f4a259", alpha=0.9,
+    ax.stairs(np.where(near, 0, density), edges, fill=True, color="#f4a259", alpha=0.9,
               label=f"beyond {roi:g} m {100 * stats.fraction('beyond_roi'):.1f}%")
     ax.plot([], [], " ", label=f"sky (no depth) {100 * stats.fraction('sky'):.1f}%")
     ax.axvline(roi, color="crimson", ls="--", lw=1.4)
@@ -254,11 +244,8 @@ def world_figure(stats: WorldStats):
         if np.isfinite(v):
             ax.axvline(v, color="#333", lw=0.8, ls=":")
             ax.text(v, 0.98, f"p{q}", transform=ax.get_xaxis_transform(), fontsize=7, ha="center", va="top")
-    nz = np.flatnonzero(stats.counts)
-    lo = max(0.3, WORLD_DEPTH_EDGES[nz[0]] / 1.5) if nz.size else 0.5
-    hi = max(roi * 4, WORLD_DEPTH_EDGES[nz[-1] + 1] * 1.5) if nz.size else roi * 4
     ax.set_xscale("log")
-    ax.set_xlim(lo, hi)
+    ax.set_xlim(*plot_limits(stats.counts, roi))
     ax.set_ylim(0, None)
     ax.set_xlabel("finite depth (m, log scale)")
     ax.set_ylabel("fraction of all pixels per decade")

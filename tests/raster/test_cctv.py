@@ -169,14 +169,15 @@ def test_labels_are_never_blended(tmp_path):
     from dataclasses import replace
     from pathlib import Path
 
-    from synthgen.render.job import RenderJob, cctv_camera, make_backend
+    from synthgen.render.cameras import get_camera_model
+    from synthgen.render.job import RenderJob, make_backend
     from synthgen.scene.model import person_geometry
     from synthgen.scene.presets import load_preset
 
     config = RenderConfig(out=str(tmp_path / "unused"), camera="cctv", **CONFIG)
     job = RenderJob(Path(config.out), config, load_preset(config.scene), 40, config.hour_range(), frozenset())
     scene = job.scene(1)
-    camera = cctv_camera(job, scene)
+    camera = get_camera_model("cctv").sequence(scene, job.canvas(), config.frames)
     backend = make_backend(config)
     try:
         people = [person_geometry(p, s) for p, s in zip(scene.people, scene.frames[0])]

@@ -128,10 +128,35 @@ def _build_room(spec, rng, ctx):
                                      float(rng.uniform(2.5, 3.2))))
     wall_rgb = get_color(spec, "color", pick(rng, _ROOM_WALLS))
     t = _WALL_T
-    lengths = {"front": w, "back": w, "left": d, "right": d}
+    walls = _RoomWalls(w, d)
+    b = MeshBuilder()
+    # shell: walls outside the interior, ceiling slab on top
+    for sy in (-1, 1):
+        b.add(box((w + 2 * t, t, h), (0, sy * (d / 2 + t / 2), h / 2)), wall_rgb, "building", "matte")
+    for sx in (-1, 1):
+        b.add(box((t, d, h), (sx * (w / 2 + t / 2), 0, h / 2)), wall_rgb, "building", "matte")
+    b.add(box((w + 2 * t, d + 2 * t, 0.1), (0, 0, h + 0.05)), _CEILING, "building", "matte")
+    door = _room_door(b, walls, spec, rng, ctx, h) if get_bool(spec, "door", True) else None
+    _room_skirting_and_sockets(b, walls, rng, wall_rgb, door)
+    _room_windows(b, walls, spec, rng, ctx, h, door)
+    lights = _room_lights(b, spec, rng, w, d, h)
+    s, o = _WALL_STRIP, t + 0.01   # strips reach 4 cm inside and 1 cm beyond the outer wall face
+    fps = [rect(-w / 2 - o, -d / 2 - o, w / 2 + o, -d / 2 + s), rect(w / 2 - s, -d / 2 - o, w / 2 + o, d / 2 + o),
+           rect(-w / 2 - o, d / 2 - s, w / 2 + o, d / 2 + o), rect(-w / 2 - o, -d / 2 - o, -w / 2 + s, d / 2 + o)]
+    return b, lights, fps
 
-    def wall_box(wall, s0, s1, z0, z1, i0, i1):
+
+class _RoomWalls:
+    """The inner faces of a ``w`` x ``d`` room's four walls (``front`` -y, ``back`` +y, ``left`` -x,
+    ``right`` +x), in the room's local frame."""
+
+    def __init__(self, w: float, d: float) -> None:
+        self.w, self.d = w, d
+        self.lengths = {"front": w, "back": w, "left": d, "right": d}
+
+    def box(self, wall, s0, s1, z0, z1, i0, i1):
         """Box on the inner face of ``wall``: along [s0, s1] (local x or y), height [z0, z1], inset [i0, i1]."""
+        w, d = self.w, self.d
         if wall in ("front", "back"):
             sy = -1 if wall == "front" else 1
             y0, y1 = sy * (d / 2 - i0), sy * (d / 2 - i1)
@@ -140,52 +165,49 @@ def _build_room(spec, rng, ctx):
         x0, x1 = sx * (w / 2 - i0), sx * (w / 2 - i1)
         return box((abs(x1 - x0), s1 - s0, z1 - z0), ((x0 + x1) / 2, (s0 + s1) / 2, (z0 + z1) / 2))
 
-    def wall_point(wall, s, z, inset):
+    def point(self, wall, s, z, inset):
+        """The point ``s`` along ``wall``, at height ``z``, ``inset`` in from its inner face."""
         if wall in ("front", "back"):
-            return np.array([s, (-1 if wall == "front" else 1) * (d / 2 - inset), z])
-        return np.array([(-1 if wall == "left" else 1) * (w / 2 - inset), s, z])
+            return np.array([s, (-1 if wall == "front" else 1) * (self.d / 2 - inset), z])
+        return np.array([(-1 if wall == "left" else 1) * (self.w / 2 - inset), s, z])
 
-    b = MeshBuilder()
-    # shell: walls outside the interior, ceiling slab on top
-    for sy in (-1, 1):
-        b.add(box((w + 2 * t, t, h), (0, sy * (d / 2 + t / 2), h / 2)), wall_rgb, "building", "matte")
-    for sx in (-1, 1):
-        b.add(box((t, d, h), (sx * (w / 2 + t / 2), 0, h / 2)), wall_rgb, "building", "matte")
-    b.add(box((w + 2 * t, d + 2 * t, 0.1), (0, 0, h + 0.05)), _CEILING, "building", "matte")
 
-    # door
-    door = None
-    if get_bool(spec, "door", True):
-        wall = get_choice(spec, "door_wall", _ROOM_WALL_NAMES, rng)
-        dw = get_num(spec, "door_width", 0.9)
-        length = lengths[wall]
-        room = length / 2 - dw / 2 - 0.15
-        if room < 0:
-            raise UsageError(f"{ctx}: a {dw} m door does not fit the {wall} wall ({length:.2f} m)")
-        off = get_num(spec, "door_offset", float(rng.uniform(-room, room)))
-        if abs(off) > room:
-            raise UsageError(f"{ctx}: 'door_offset' {off} puts the door outside the {wall} wall "
-                             f"(|offset| <= {room:.2f})")
-        door = (wall, off, dw)
-        dh = float(min(2.05, h - 0.25))
-        door_rgb = get_color(spec, "door_color", pick(rng, WOODS[:3] + PAINTED[:1] * 3))
-        b.add(wall_box(wall, off - dw / 2, off + dw / 2, 0.005, dh, 0.0, 0.015), door_rgb, "building", "matte")
-        for k in range(2):   # raised panels on the leaf
-            z0 = 0.15 + k * (dh - 0.15) / 2
-            b.add(wall_box(wall, off - dw / 2 + 0.12, off + dw / 2 - 0.12, z0 + 0.05, z0 + (dh - 0.15) / 2 - 0.08, 0.015, 0.022),
-                  shade(door_rgb, 0.93), "building", "matte")
-        for sgn in (-1, 1):   # casing
-            s = off + sgn * (dw / 2 + 0.035)
-            b.add(wall_box(wall, s - 0.035, s + 0.035, 0.0, dh + 0.07, 0.0, 0.03), _TRIM, "building", "matte")
-        b.add(wall_box(wall, off - dw / 2 - 0.07, off + dw / 2 + 0.07, dh, dh + 0.07, 0.0, 0.03), _TRIM, "building", "matte")
-        hs = off + dw / 2 - 0.09
-        b.add(wall_box(wall, hs - 0.02, hs + 0.02, 1.0, 1.04, 0.015, 0.07), (0.75, 0.75, 0.74), "building", "metal")
-        b.add(wall_box(wall, hs - 0.13, hs + 0.02, 1.01, 1.03, 0.06, 0.08), (0.75, 0.75, 0.74), "building", "metal")
-        # light switch beside the door (on the far side from the hinge)
-        ss = off + dw / 2 + 0.25 if off + dw / 2 + 0.35 < length / 2 else off - dw / 2 - 0.25
-        b.add(wall_box(wall, ss - 0.04, ss + 0.04, 1.06, 1.14, 0.0, 0.012), _TRIM, "building", "matte")
+def _room_door(b: MeshBuilder, walls: _RoomWalls, spec, rng, ctx, h: float) -> tuple[str, float, float]:
+    """The door: leaf with raised panels, casing, handle and a light switch; returns (wall, offset, width)."""
+    wall_box = walls.box
+    wall = get_choice(spec, "door_wall", _ROOM_WALL_NAMES, rng)
+    dw = get_num(spec, "door_width", 0.9)
+    length = walls.lengths[wall]
+    room = length / 2 - dw / 2 - 0.15
+    if room < 0:
+        raise UsageError(f"{ctx}: a {dw} m door does not fit the {wall} wall ({length:.2f} m)")
+    off = get_num(spec, "door_offset", float(rng.uniform(-room, room)))
+    if abs(off) > room:
+        raise UsageError(f"{ctx}: 'door_offset' {off} puts the door outside the {wall} wall "
+                         f"(|offset| <= {room:.2f})")
+    dh = float(min(2.05, h - 0.25))
+    door_rgb = get_color(spec, "door_color", pick(rng, WOODS[:3] + PAINTED[:1] * 3))
+    b.add(wall_box(wall, off - dw / 2, off + dw / 2, 0.005, dh, 0.0, 0.015), door_rgb, "building", "matte")
+    for k in range(2):   # raised panels on the leaf
+        z0 = 0.15 + k * (dh - 0.15) / 2
+        b.add(wall_box(wall, off - dw / 2 + 0.12, off + dw / 2 - 0.12, z0 + 0.05, z0 + (dh - 0.15) / 2 - 0.08, 0.015, 0.022),
+              shade(door_rgb, 0.93), "building", "matte")
+    for sgn in (-1, 1):   # casing
+        s = off + sgn * (dw / 2 + 0.035)
+        b.add(wall_box(wall, s - 0.035, s + 0.035, 0.0, dh + 0.07, 0.0, 0.03), _TRIM, "building", "matte")
+    b.add(wall_box(wall, off - dw / 2 - 0.07, off + dw / 2 + 0.07, dh, dh + 0.07, 0.0, 0.03), _TRIM, "building", "matte")
+    hs = off + dw / 2 - 0.09
+    b.add(wall_box(wall, hs - 0.02, hs + 0.02, 1.0, 1.04, 0.015, 0.07), (0.75, 0.75, 0.74), "building", "metal")
+    b.add(wall_box(wall, hs - 0.13, hs + 0.02, 1.01, 1.03, 0.06, 0.08), (0.75, 0.75, 0.74), "building", "metal")
+    # light switch beside the door (on the far side from the hinge)
+    ss = off + dw / 2 + 0.25 if off + dw / 2 + 0.35 < length / 2 else off - dw / 2 - 0.25
+    b.add(wall_box(wall, ss - 0.04, ss + 0.04, 1.06, 1.14, 0.0, 0.012), _TRIM, "building", "matte")
+    return wall, off, dw
 
-    # skirting (broken at the door)
+
+def _room_skirting_and_sockets(b: MeshBuilder, walls: _RoomWalls, rng, wall_rgb, door) -> None:
+    """Skirting boards (broken at the door) and one to three wall sockets."""
+    lengths = walls.lengths
     skirt_rgb = _TRIM if rng.random() < 0.7 else shade(wall_rgb, 0.7)
     for wall in _ROOM_WALL_NAMES:
         L = lengths[wall]
@@ -194,16 +216,18 @@ def _build_room(spec, rng, ctx):
             spans = [(-L / 2, door[1] - door[2] / 2 - 0.07), (door[1] + door[2] / 2 + 0.07, L / 2)]
         for s0, s1 in spans:
             if s1 - s0 > 0.02:
-                b.add(wall_box(wall, s0, s1, 0.0, 0.08, 0.0, 0.015), skirt_rgb, "building", "matte")
-    # a few sockets
+                b.add(walls.box(wall, s0, s1, 0.0, 0.08, 0.0, 0.015), skirt_rgb, "building", "matte")
     for k in range(int(rng.integers(1, 4))):
         wall = pick(rng, _ROOM_WALL_NAMES)
         s = float(rng.uniform(-lengths[wall] / 2 + 0.3, lengths[wall] / 2 - 0.3))
         if door is not None and door[0] == wall and abs(s - door[1]) < door[2] / 2 + 0.3:
             continue
-        b.add(wall_box(wall, s - 0.04, s + 0.04, 0.26, 0.34, 0.0, 0.012), _TRIM, "building", "matte")
+        b.add(walls.box(wall, s - 0.04, s + 0.04, 0.26, 0.34, 0.0, 0.012), _TRIM, "building", "matte")
 
-    # windows
+
+def _room_windows(b: MeshBuilder, walls: _RoomWalls, spec, rng, ctx, h: float, door) -> None:
+    """Windows: emissive panes in white frames with a transom bar, and optional curtains on a rod."""
+    wall_box, wall_point, lengths = walls.box, walls.point, walls.lengths
     pane_base = np.array([0.70, 0.81, 0.93]) * rng.uniform(0.92, 1.05)
     curtain_rgb = pick(rng, FABRICS + BEDDING)
     for win in _room_window_specs(spec, rng, ctx, lengths, door):
@@ -240,7 +264,9 @@ def _build_room(spec, rng, ctx):
                     q = wall_point(wall, ss[k + 1], zc0, 0.006 + (0.0 if k % 2 else 0.018))
                     b.add(quad_slab(p, q - p, (0, 0, ztop - 0.02 - zc0), 0.008), jitter(curtain_rgb, rng, 0.04), "prop", "fabric")
 
-    # ceiling lights: area lights pointing down under flush panel / dome fixtures
+
+def _room_lights(b: MeshBuilder, spec, rng, w: float, d: float, h: float) -> list[LightSpec]:
+    """Ceiling lights: area lights pointing down under flush panel or dome fixtures, along the long axis."""
     n_default = 1 if w * d < 18 else (2 if w * d < 36 else 3)
     n_lights = spec.get("lights", n_default)
     power = get_num(spec, "light_power_w", float(rng.uniform(150.0, 300.0)))
@@ -262,7 +288,4 @@ def _build_room(spec, rng, ctx):
             z_light = h - 0.115
         lights.append(LightSpec("area", np.array([x, y, z_light]), np.array([0.0, 0.0, -1.0]), tint.copy(),
                                 power_w=float(power), size_m=0.45, night_only=False))
-    s, o = _WALL_STRIP, t + 0.01   # strips reach 4 cm inside and 1 cm beyond the outer wall face
-    fps = [rect(-w / 2 - o, -d / 2 - o, w / 2 + o, -d / 2 + s), rect(w / 2 - s, -d / 2 - o, w / 2 + o, d / 2 + o),
-           rect(-w / 2 - o, d / 2 - s, w / 2 + o, d / 2 + o), rect(-w / 2 - o, -d / 2 - o, -w / 2 + s, d / 2 + o)]
-    return b, lights, fps
+    return lights
