@@ -177,3 +177,18 @@ def test_a_valid_camera_effects_table_parses(tmp_path):
     preset = parse_preset(tomllib.loads(path.read_text()), "preset")
     assert preset.camera_effects.barrel == (0.0, 0.0) and preset.camera_effects.codec == "jpeg"
     assert preset.camera_effects.vignetting == CameraEffectsRanges().vignetting
+
+
+def test_camera_models_come_from_the_registry(capsys):
+    from synthgen.render import cameras
+    from synthgen.render.cameras.cctv import CctvModel
+    from synthgen.render.cameras.clean import CleanCamera
+
+    assert cameras.camera_names()[:2] == ("clean", "cctv") and cameras.DEFAULT_CAMERA == "clean"
+    assert isinstance(cameras.get_camera_model("clean"), CleanCamera)
+    assert isinstance(cameras.get_camera_model("cctv"), CctvModel)
+    with pytest.raises(UsageError, match="--camera 'fisheye': must be one of clean, cctv"):
+        cameras.get_camera_model("fisheye")
+    with pytest.raises(SystemExit):
+        main(["render", "--help"])
+    assert "camera model: clean, cctv" in " ".join(capsys.readouterr().out.split())
