@@ -209,7 +209,7 @@ def _render_overlapped(job: RenderJob, scene: Scene, seq: int, frames: list[int]
             report(seq, f, visible)
 
     with ThreadPoolExecutor(1, thread_name_prefix="synthgen-frame") as helper:
-        pending = None   # (future of write_frame, frame)
+        pending = None   # (future of _process_and_write, frame)
         for k, f in enumerate(frames):
             following = helper.submit(posed, frames[k + 1]) if k + 1 < len(frames) else None
             result = backend.render(geometry)
@@ -224,6 +224,7 @@ def _render_overlapped(job: RenderJob, scene: Scene, seq: int, frames: list[int]
 
 def _process_and_write(job: RenderJob, scene: Scene, seq: int, f: int, camera: SequenceCamera, result,
                        geometry: list) -> int:
+    """The helper thread's task: frame ``f`` through ``camera``, then written."""
     return _write_processed(job, scene, seq, f, camera.process(result, f), geometry)
 
 
