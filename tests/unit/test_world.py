@@ -12,7 +12,7 @@ import pytest
 
 from synthgen.assets.props import build_far_field
 from synthgen.cli import main
-from synthgen.core.camera import MOUNT_DEFAULTS, MOUNTS, Camera
+from synthgen.core.camera import MOUNT_DEFAULTS, Camera
 from synthgen.errors import UsageError
 from synthgen.render.config import RenderConfig
 from synthgen.render.job import RenderJob
