@@ -10,7 +10,7 @@ import argparse
 import sys
 from typing import Callable, Sequence
 
-from synthgen.errors import DataError, SynthgenError, UsageError
+from synthgen.errors import DataError, Interrupted, SynthgenError, UsageError
 from synthgen.render.config import RenderConfig, parse_resolution
 from synthgen.core.timeofday import Site
 
@@ -256,11 +256,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         if unknown:
             parser.error(f"unrecognized arguments: {' '.join(unknown)}")
         return int(args.func(args) or 0)
+    except Interrupted as exc:   # Ctrl-C or SIGTERM during a render: frames complete, and --resume
+        print(f"synthgen {args.command}: {exc}", file=sys.stderr)
+        return exc.exit_code
     except SynthgenError as exc:
         print(f"synthgen {args.command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:
-        print("interrupted; completed frames are in the manifest (use --resume)", file=sys.stderr)
+    except KeyboardInterrupt:   # Ctrl-C outside a render's own handling: nothing half-written stays
+        hint = "; completed frames are in the manifest (use --resume)" if args.command == "render" else ""
+        print(f"synthgen {args.command}: interrupted{hint}", file=sys.stderr)
         return 130
 
 

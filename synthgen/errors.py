@@ -49,3 +49,22 @@ class OutputError(SynthgenError, OSError):
     """
 
     exit_code = 1
+
+
+class Interrupted(SynthgenError):
+    """The run was stopped by a signal (Ctrl-C: SIGINT, or SIGTERM); exit code 128 + the signal number.
+
+    What was complete stays valid; for a render the message says how many frames are
+    complete and that ``--resume`` continues.
+    """
+
+    def __init__(self, signum: int, message: str | None = None) -> None:
+        import signal
+
+        self.signum = int(signum)
+        self.exit_code = 128 + self.signum
+        name = signal.Signals(self.signum).name if self.signum in signal.Signals._value2member_map_ else str(signum)
+        super().__init__(message or f"interrupted ({name})")
+
+    def __reduce__(self):   # keep signum across processes (a --workers task raising it)
+        return (type(self), (self.signum, str(self)))

@@ -51,6 +51,7 @@ try:
 except ImportError as exc:  # pragma: no cover - exercised only without bpy
     raise ImportError(f"the cycles backend needs the bpy module (pip install bpy==5.0.1): {exc}") from exc
 
+from synthgen.core import interrupts
 from synthgen.core.console import native_output_silenced
 from synthgen.core.labels import CLASS_IDS
 from synthgen.backends import BackendError, RenderResult, RenderSettings
@@ -79,6 +80,89 @@ def _reset_blender() -> None:
         ctypes.CDLL("libc.so.6").malloc_trim(0)   # glibc keeps freed arenas mapped otherwise
     except (OSError, AttributeError):
         pass
+
+
+#: Byte offsets in Blender 5.0's ``struct Global`` (``BKE_global.hh``): ``is_break``, which the
+#: render loop polls (Esc, or Ctrl-C in Blender's own background mode), ``background`` and the
+#: ``short debug_value`` that ``bpy.app.debug_value`` sets; the last two verify the layout.
+_G_IS_BREAK, _G_BACKGROUND, _G_DEBUG_VALUE = 3104, 3105, 3112
+
+
+def _elf_symbol(path: str, name: bytes) -> int:
+    """The value (offset from the load address) of the symbol ``name`` in the ELF file ``path``'s
+    full symbol table; raises ``LookupError``."""
+    import struct
+
+    with open(path, "rb") as f:
+        head = f.read(64)
+        if head[:4] != b"\x7fELF" or head[4] != 2:
+            raise LookupError("not a 64-bit ELF file")
+        shoff, = struct.unpack_from("<Q", head, 0x28)
+        shentsize, shnum = struct.unpack_from("<HH", head, 0x3A)
+        f.seek(shoff)
+        raw = f.read(shentsize * shnum)
+        sections = [struct.unpack_from("<IIQQQQIIQQ", raw, k * shentsize) for k in range(shnum)]
+        symtab = next(s for s in sections if s[1] == 2)   # SHT_SYMTAB: local symbols too
+        strtab = sections[symtab[6]]
+        f.seek(symtab[4])
+        symbols = np.frombuffer(f.read(symtab[5]), np.dtype([("name", "<u4"), ("info", "u1"), ("other", "u1"),
+                                                              ("shndx", "<u2"), ("value", "<u8"), ("size", "<u8")]))
+        f.seek(strtab[4])
+        strings = np.frombuffer(f.read(strtab[5]), np.uint8)
+    at = symbols["name"].astype(np.int64)
+    match = (symbols["info"] & 0xF) == 1   # STT_OBJECT
+    for k, byte in enumerate(name + b"\0"):
+        match &= strings[np.minimum(at + k, len(strings) - 1)] == byte
+    if not match.any():
+        raise LookupError(f"no symbol {name.decode()}")
+    return int(symbols["value"][np.flatnonzero(match)[0]])
+
+
+@functools.lru_cache(maxsize=1)
+def _break_flag():
+    """Blender's ``G.is_break`` as a ctypes bool, or None where it cannot be found and verified.
+
+    Setting it makes Cycles cancel the render in flight at its next progress check (between
+    sample batches); ``bpy.ops.render.render`` then returns ``{'CANCELLED'}``.  Blender exposes
+    no Python call for it, so the flag is found from the module's symbol table and checked
+    against two fields Python can see before it is ever written.
+    """
+    import ctypes
+
+    try:
+        maps = open("/proc/self/maps").read().splitlines()
+        path = next(line.split()[5] for line in maps if line.rstrip().endswith("/bpy/__init__.so"))
+        base = min(int(line.split()[0].split("-")[0], 16) for line in maps
+                   if line.rstrip().endswith(path) and int(line.split()[2], 16) == 0)
+        address = base + _elf_symbol(path, b"G")
+        saved = bpy.app.debug_value
+        bpy.app.debug_value = 12345
+        seen = ctypes.c_short.from_address(address + _G_DEBUG_VALUE).value
+        bpy.app.debug_value = saved
+        if seen != 12345 or ctypes.c_bool.from_address(address + _G_BACKGROUND).value != bpy.app.background:
+            return None
+        return ctypes.c_bool.from_address(address + _G_IS_BREAK)
+    except (OSError, StopIteration, LookupError, ValueError, IndexError):
+        return None
+
+
+def _request_break() -> None:
+    """A breaker (:func:`synthgen.core.interrupts.add_breaker`): cancel the Cycles render in flight."""
+    if _break_flag.cache_info().currsize:   # found by the backend, on the main thread (it touches bpy)
+        flag = _break_flag()
+        if flag is not None:
+            flag.value = True
+
+
+def _render_still() -> None:
+    """``bpy.ops.render.render(write_still=True)``, stopping for an interrupt before and after it;
+    a render cancelled by an interrupt (:func:`_request_break`) raises ``Interrupted``."""
+    interrupts.check()
+    result = bpy.ops.render.render(write_still=True)
+    if "CANCELLED" in result:
+        interrupts.check()
+        raise BackendError("Cycles cancelled the render")
+    interrupts.check()
 
 
 #: A RAM-backed folder for the per-frame pass files, where there is one.
@@ -183,6 +267,8 @@ class CyclesBackend:
         self._weather = Weather()
         self._frame_key = 0
         self._shutter_s: float | None = None   # motion blur of the RGB (set_motion_blur), None = sharp
+        _break_flag()
+        interrupts.add_breaker(_request_break)   # Ctrl-C cancels the render in flight
 
     # ------------------------------------------------------------------ build
 
@@ -446,7 +532,7 @@ class CyclesBackend:
         settings.color_mode = "RGB"
         settings.color_depth = "8"
         s.render.filepath = os.path.join(self.tmp, "rgb.png")
-        bpy.ops.render.render(write_still=True)
+        _render_still()
         image = cv2.imread(s.render.filepath, cv2.IMREAD_COLOR)
         rgb = np.ascontiguousarray(image[..., ::-1])
         if needs_weather(self._weather):
@@ -491,7 +577,7 @@ class CyclesBackend:
 
         self._ground_truth_settings(s)
         s.render.filepath = os.path.join(self.tmp, "gt.exr")
-        bpy.ops.render.render(write_still=True)
+        _render_still()
         layer = s.view_layers[0].name
         with OpenEXR.File(s.render.filepath) as f:
             channels = {name: ch.pixels for part in f.parts for name, ch in part.channels.items()}

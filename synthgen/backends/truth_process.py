@@ -37,6 +37,11 @@ def drop_blender_script_paths() -> None:
 
 def _serve(conn, settings: RenderSettings) -> None:
     """The child: build and render ground truth on request until told to stop."""
+    import signal
+
+    # a terminal's Ctrl-C reaches the whole process group: the parent stops this child
+    # (closing the pipe, or killing it), so a Ctrl-C must not break a render half way here
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     drop_blender_script_paths()
     try:
         backend = get_backend("cycles")(settings)   # by name: the Cycles backend imports this module

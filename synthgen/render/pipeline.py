@@ -16,6 +16,10 @@ corrupts what was written:
 A write that fails (full disk, folder made unwritable) stops the run with an
 :class:`OutputError` saying how many frames are complete and that ``--resume``
 continues; what was complete stays valid.
+
+Ctrl-C (SIGINT) or SIGTERM stops it the same way with :class:`Interrupted` (exit 130 or
+143): the frame in flight is finished or dropped, the lock released
+(:mod:`synthgen.core.interrupts`; a second signal stops it at once, still valid).
 """
 
 from __future__ import annotations
@@ -29,9 +33,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
+from synthgen.core import interrupts
 from synthgen.dataset import format as fmt
 from synthgen.dataset.lock import DatasetLock
-from synthgen.errors import OutputError, UsageError
+from synthgen.errors import Interrupted, OutputError, UsageError
 from synthgen.render.config import RenderConfig
 from synthgen.render.job import RenderJob
 from synthgen.scene.presets import load_scene, preset_crowd
@@ -121,6 +126,23 @@ def render_dataset(config: RenderConfig, progress: bool = True,
     OutputError
         A write failed; completed frames stay listed and ``--resume`` continues.
     """
+    with interrupts.stopping_on_signals(lambda signum: "synthgen render: " + _stopped(config, signum)):
+        return _render_dataset(config, progress, on_frame)
+
+
+def _stopped(config: RenderConfig, signum: int) -> str:
+    """The one line of an interrupted render: frames complete, and how to continue."""
+    out = Path(config.out)
+    complete = len(fmt.read_manifest(out)) if (out / fmt.DATASET_FILE).exists() else 0
+    total = config.sequences * config.frames
+    if not complete and not (out / fmt.DATASET_FILE).exists():
+        return f"{Interrupted(signum)} before anything was written"
+    return (f"{Interrupted(signum)}; {complete} of {total} frames are complete in {out}; "
+            f"run the same command with --resume to continue")
+
+
+def _render_dataset(config: RenderConfig, progress: bool,
+                    on_frame: Callable[[int, int], None] | None) -> RenderSummary:
     from synthgen.backends import CYCLES_BACKENDS, get_backend, resolve_device
 
     config.validate()
@@ -210,6 +232,8 @@ def _execute(job: RenderJob, tasks: list[int], first_scene, skipped: int, progre
             from synthgen.render.local import render_local
 
             render_local(job, tasks, report, first_scene)
+    except Interrupted as exc:
+        raise Interrupted(exc.signum, _stopped(config, exc.signum)) from None
     except OutputError as exc:
         complete = len(job.refreshed().done)
         total = config.sequences * config.frames

@@ -9,11 +9,16 @@ still missing and the manifest never holds a frame twice.
 With a GPU ``--device`` each task asks Ray for one GPU (``num_gpus=1``): Ray runs
 it on a node with a free GPU and sets ``CUDA_VISIBLE_DEVICES`` (AMD:
 ``ROCR_VISIBLE_DEVICES``) to it, so the task's Blender sees that GPU alone.
+
+Ctrl-C (:mod:`synthgen.core.interrupts`): the driver cancels every unfinished task with
+``ray.cancel(force=True)``, which kills its worker; a frame in flight there is dropped (its
+files are atomic and it never reached the manifest), so the dataset stays valid.
 """
 
 from __future__ import annotations
 
 from synthgen.backends import CYCLES_BACKENDS
+from synthgen.core import interrupts
 from synthgen.errors import UsageError
 from synthgen.render.job import RenderJob, Report, render_sequence, worker_backend
 
@@ -46,13 +51,24 @@ def render_ray(job: RenderJob, tasks: list[int], report: Report, address: str, r
         options["num_gpus"] = 1   # one GPU per task; Ray picks the node and hides the other GPUs
     # one CPU-wide task per worker node slot: Cycles itself uses every thread it gets
     remote = ray.remote(**options)(_render_sequence_task)
+    pending = []
     try:
         pending = [remote.remote(job, seq) for seq in tasks]
         while pending:
-            finished, pending = ray.wait(pending, num_returns=1)
+            interrupts.check()
+            finished, pending = ray.wait(pending, num_returns=1, timeout=0.2)
+            if not finished:
+                continue
             seq, rendered, visible = ray.get(finished[0])
             for _ in range(rendered):
                 report(seq, -1, visible // max(rendered, 1))
+    except BaseException:
+        for ref in pending:
+            try:
+                ray.cancel(ref, force=True)
+            except Exception:   # finished meanwhile, or the cluster is gone
+                pass
+        raise
     finally:
         if started_here:
             ray.shutdown()
