@@ -11,7 +11,8 @@ import sys
 from typing import Callable, Sequence
 
 from synthgen.errors import DataError, Interrupted, SynthgenError, UsageError
-from synthgen.render.config import RenderConfig, parse_resolution
+from synthgen.dataset.paths import check_output_path
+from synthgen.render.config import RenderConfig, check_number, parse_resolution
 from synthgen.core.timeofday import Site
 
 
@@ -66,13 +67,15 @@ def _add_render(sub) -> None:
                    help="clean (pinhole) or cctv (lens distortion, sensor noise, exposure, white balance, "
                         "compression; drawn per sequence from the preset's [camera_effects])")
     p.add_argument("--people", default=d.people,
-                   help="body model: primitive (rigid lofted parts, default) or anny (skinned MakeHuman bodies)")
+                   help=f"body model: anny (skinned MakeHuman bodies) or primitive (rigid lofted parts); "
+                        f"default: {d.people}")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no device line")
     p.set_defaults(func=_run_render)
 
 
-def _run_render(args: argparse.Namespace) -> int:
-    config = RenderConfig(
+def render_config(args: argparse.Namespace) -> RenderConfig:
+    """The :class:`RenderConfig` of parsed ``synthgen render`` arguments (not yet validated)."""
+    return RenderConfig(
         crowd=args.crowd, hours=args.hours, scene=args.scene, sequences=args.sequences, frames=args.frames,
         fps=args.fps, resolution=parse_resolution(args.resolution), samples=args.samples, seed=args.seed,
         out=args.out, roi_max_depth=args.roi_max_depth,
@@ -80,9 +83,12 @@ def _run_render(args: argparse.Namespace) -> int:
         site=Site(args.latitude, args.longitude, args.date, args.timezone),
         overwrite=args.overwrite, resume=args.resume, workers=args.workers, ray=args.ray,
         camera=args.camera, people=args.people, quality=args.quality, device=args.device, weather=args.weather)
+
+
+def _run_render(args: argparse.Namespace) -> int:
     from synthgen.render.pipeline import render_dataset
 
-    summary = render_dataset(config, progress=not args.quiet)
+    summary = render_dataset(render_config(args), progress=not args.quiet)
     print(summary)
     return 0
 
@@ -101,8 +107,8 @@ def _add_verify(sub) -> None:
 def _run_verify(args: argparse.Namespace) -> int:
     from synthgen.dataset.verify import repair, verify_dataset
 
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers {args.workers}: must be >= 1")
+    if args.workers is not None:
+        check_number("--workers", args.workers, 1, 1024, integer=True)
     report = verify_dataset(args.dir, workers=args.workers, progress=not args.quiet)
     print(report.format())
     if args.repair:
@@ -133,10 +139,10 @@ def _add_inspect(sub) -> None:
 def _run_inspect(args: argparse.Namespace) -> int:
     from synthgen.tools.inspect import inspect_dataset
 
-    if args.samples < 1:
-        raise UsageError(f"--samples {args.samples}: must be >= 1")
-    if args.max_frames is not None and args.max_frames < 1:
-        raise UsageError(f"--max-frames {args.max_frames}: must be >= 1")
+    check_number("--samples", args.samples, 1, 1000, integer=True)
+    if args.max_frames is not None:
+        check_number("--max-frames", args.max_frames, 1, 10**9, integer=True)
+    check_output_path(args.out if args.out is not None else f"{args.dir}/inspect")
     try:
         result = inspect_dataset(args.dir, out=args.out, samples=args.samples, max_frames=args.max_frames,
                                  progress=not args.quiet)
@@ -168,8 +174,8 @@ def _add_export(sub) -> None:
 def _run_export(args: argparse.Namespace) -> int:
     from synthgen.tools.exports import export
 
-    if args.shard_size < 1:
-        raise UsageError(f"--shard-size {args.shard_size}: must be >= 1")
+    check_number("--shard-size", args.shard_size, 1, 10**7, integer=True)
+    check_output_path(args.out)
     try:
         result = export(args.format, args.dir, args.out, images=args.images, shard_size=args.shard_size,
                         overwrite=args.overwrite, progress=not args.quiet)
@@ -197,10 +203,19 @@ def _add_preview(sub) -> None:
 
 
 def _run_preview(args: argparse.Namespace) -> int:
-    from synthgen.tools.preview import write_preview
+    from synthgen.tools.preview import PREVIEW_FPS, write_preview
 
+    check_number("--sequence", args.sequence, 0, 9999, integer=True)
+    if args.fps is not None:
+        check_number("--fps", args.fps, *PREVIEW_FPS)
+    if args.max_frames is not None:
+        check_number("--max-frames", args.max_frames, 1, 10**9, integer=True)
     out = args.out or f"{args.dir}/preview_{args.sequence:04d}.gif"
-    path = write_preview(args.dir, out, args.sequence, args.fps, args.max_frames)
+    check_output_path(out, kind="file")
+    try:
+        path = write_preview(args.dir, out, args.sequence, args.fps, args.max_frames)
+    except DataError as exc:
+        raise DataError(f"{exc} (run: synthgen verify {args.dir})") from None
     print(f"wrote {path}")
     return 0
 

@@ -10,16 +10,17 @@ from __future__ import annotations
 
 import dataclasses
 import datetime as dt
+import math
 import os
 import re
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 from synthgen.assets.bodies import DEFAULT_BODY_MODEL, check_body_model
 from synthgen.backends import BACKENDS, check_device
 from synthgen.backends.quality import DEFAULT_QUALITY, Quality, get_quality
 from synthgen.core.timeofday import Site, parse_hours
+from synthgen.dataset.paths import check_output_path
 from synthgen.errors import UsageError
 from synthgen.scene.catalog import scene_mix
 from synthgen.scene.weather import check_weather_mode
@@ -28,6 +29,27 @@ MAX_CROWD = 5000
 MAX_PIXELS = 4096 * 4096
 CAMERAS = ("clean", "cctv")   # --camera: a perfect pinhole image, or the CCTV camera model
 MAX_SEED = 2**63 - 1   # numpy's SeedSequence takes any non-negative int; JSON and MOT tools need int64
+
+#: The range of every numeric render flag: (low, high), both inclusive.  One rule for all of
+#: them (:func:`check_number`): a finite number of the right kind within its range.
+LIMITS: dict[str, tuple[float, float]] = {
+    "--crowd": (0, MAX_CROWD),
+    "--sequences": (1, 100_000),
+    "--frames": (1, 100_000),
+    "--fps": (0.01, 1000.0),
+    "--samples": (1, 65_536),
+    "--seed": (0, MAX_SEED),
+    "--roi-max-depth": (0.01, 100_000.0),
+    "--workers": (1, 256),
+    "--latitude": (-90.0, 90.0),
+    "--longitude": (-180.0, 180.0),
+}
+#: Caps on the derived totals, checked once the preset's crowd is known
+#: (:func:`check_totals`): frames of the whole dataset, pixels of all of them, and the people
+#: of one sequence times its frames (the walking simulation holds every person's every frame).
+MAX_TOTAL_FRAMES = 1_000_000
+MAX_TOTAL_PIXELS = 10**12
+MAX_PERSON_FRAMES = 1_000_000
 
 
 @dataclass
@@ -126,29 +148,21 @@ class RenderConfig:
 
     def validate(self) -> None:
         """Raise :class:`UsageError` for the first invalid field (writes nothing)."""
-        if self.crowd is not None and not (0 <= int(self.crowd) <= MAX_CROWD):
-            raise UsageError(f"--crowd {self.crowd}: must be between 0 and {MAX_CROWD}")
+        for flag, value in (("--crowd", self.crowd), ("--sequences", self.sequences), ("--frames", self.frames),
+                            ("--samples", self.samples), ("--seed", self.seed), ("--workers", self.workers)):
+            if value is not None:
+                check_number(flag, value, integer=True)
+        for flag, value in (("--fps", self.fps), ("--roi-max-depth", self.roi_max_depth)):
+            check_number(flag, value)
         self.hour_range()
         w, h = self.resolution
         if w <= 0 or h <= 0:
             raise UsageError(f"--resolution {w}x{h}: width and height must be positive")
         if w * h > MAX_PIXELS:
             raise UsageError(f"--resolution {w}x{h}: larger than 4096x4096")
-        for name in ("sequences", "frames", "samples"):
-            if getattr(self, name) is not None and getattr(self, name) < 1:
-                raise UsageError(f"--{name} {getattr(self, name)}: must be at least 1")
-        if self.sequences > 100000 or self.frames > 100000:
-            raise UsageError("--sequences and --frames must be at most 100000")
-        if not self.fps > 0:
-            raise UsageError(f"--fps {self.fps}: must be positive")
-        if not self.roi_max_depth > 0:
-            raise UsageError(f"--roi-max-depth {self.roi_max_depth}: must be positive")
-        if not 1 <= self.workers <= 256:
-            raise UsageError(f"--workers {self.workers}: must be between 1 and 256")
+        check_totals(self)
         if self.overwrite and self.resume:
             raise UsageError("--overwrite and --resume exclude each other")
-        if not 0 <= int(self.seed) <= MAX_SEED:
-            raise UsageError(f"--seed {self.seed}: must be between 0 and 2^63-1")
         if self.camera not in CAMERAS:
             raise UsageError(f"--camera {self.camera!r}: must be one of {', '.join(CAMERAS)}")
         check_site(self.site)
@@ -192,12 +206,46 @@ def parse_resolution(text: str) -> tuple[int, int]:
     return w, h
 
 
+def check_number(flag: str, value: Any, lo: float | None = None, hi: float | None = None,
+                 integer: bool = False) -> None:
+    """The one rule for a numeric option: finite, an integer where ``integer``, within [lo, hi].
+
+    ``lo`` and ``hi`` default to :data:`LIMITS` ``[flag]``.  Raises :class:`UsageError` naming
+    the flag, the value and the range (the CLI prints it as one line, exit 2).
+    """
+    if lo is None or hi is None:
+        lo, hi = LIMITS[flag]
+    kind = "an integer" if integer else "a number"
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not float(value).is_integer()):
+        raise UsageError(f"{flag} {value!r}: must be {kind} in {lo:g}..{hi:g}")
+    if not math.isfinite(value) or not lo <= value <= hi:
+        raise UsageError(f"{flag} {value}: must be {kind} in {lo:g}..{hi:g}")
+
+
+def check_totals(config: "RenderConfig", crowd: int | None = None) -> None:
+    """Cap the derived totals (:data:`MAX_TOTAL_FRAMES`, :data:`MAX_TOTAL_PIXELS`,
+    :data:`MAX_PERSON_FRAMES`), naming the flags that make them; ``crowd`` is the people per
+    sequence once known (the preset's default when ``--crowd`` is not given)."""
+    frames = int(config.sequences) * int(config.frames)
+    if frames > MAX_TOTAL_FRAMES:
+        raise UsageError(f"--sequences {config.sequences} x --frames {config.frames} = {frames} frames: "
+                         f"at most {MAX_TOTAL_FRAMES} frames per dataset")
+    w, h = config.resolution
+    pixels = frames * int(w) * int(h)
+    if pixels > MAX_TOTAL_PIXELS:
+        raise UsageError(f"--sequences {config.sequences} x --frames {config.frames} x --resolution {w}x{h} = "
+                         f"{pixels:.3g} pixels: at most {MAX_TOTAL_PIXELS:.0e} per dataset")
+    people = config.crowd if crowd is None else crowd
+    if people is not None and int(people) * int(config.frames) > MAX_PERSON_FRAMES:
+        flag = "--crowd" if config.crowd is not None else "the preset's crowd"
+        raise UsageError(f"{flag} {people} x --frames {config.frames} = {int(people) * int(config.frames)} "
+                         f"person-frames per sequence: at most {MAX_PERSON_FRAMES}")
+
+
 def check_site(site: Site) -> None:
     """Refuse a latitude, longitude, date or timezone the sun model cannot use."""
-    if not -90 <= site.latitude <= 90:
-        raise UsageError(f"--latitude {site.latitude}: must lie in -90..90")
-    if not -180 <= site.longitude <= 180:
-        raise UsageError(f"--longitude {site.longitude}: must lie in -180..180")
+    check_number("--latitude", site.latitude)
+    check_number("--longitude", site.longitude)
     try:
         dt.date.fromisoformat(str(site.date))
     except ValueError:
@@ -211,14 +259,6 @@ def check_site(site: Site) -> None:
 
 
 def check_output_dir(out: str | os.PathLike) -> None:
-    """Refuse an output path that is a file or cannot be created/written."""
-    path = Path(out)
-    if path.exists() and not path.is_dir():
-        raise UsageError(f"--out {out}: exists and is not a directory")
-    probe = path
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise UsageError(f"--out {out}: {probe} is not a directory")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise UsageError(f"--out {out}: {probe} is not writable")
+    """Refuse an output path that is a file or cannot be created/written
+    (:func:`synthgen.dataset.paths.check_output_path`, shared by every subcommand's ``--out``)."""
+    check_output_path(out, "--out")

@@ -37,7 +37,7 @@ from synthgen.core import interrupts
 from synthgen.dataset import format as fmt
 from synthgen.dataset.lock import DatasetLock
 from synthgen.errors import Interrupted, OutputError, UsageError
-from synthgen.render.config import RenderConfig
+from synthgen.render.config import RenderConfig, check_totals
 from synthgen.render.job import RenderJob
 from synthgen.scene.presets import load_scene, preset_crowd
 
@@ -79,8 +79,8 @@ def prepare_output(config: RenderConfig, header: dict) -> set[str]:
     """
     out = Path(config.out)
     existing = out / fmt.DATASET_FILE
-    # a killed run may leave its (released) lock file and nothing else
-    if not out.exists() or not any(p.name != fmt.LOCK_FILE for p in out.iterdir()):
+    # a killed run may leave its (released) lock file, and the empty manifest written before the header
+    if not out.exists() or not any(p.name != fmt.LOCK_FILE and not _empty_manifest(p) for p in out.iterdir()):
         return set()
     if config.overwrite:
         return set()
@@ -97,6 +97,10 @@ def prepare_output(config: RenderConfig, header: dict) -> set[str]:
                              f"--resume needs the same settings (use --overwrite to replace it)")
         raise UsageError(f"--out {out}: already holds a different dataset (use --overwrite or another --out)")
     return {fmt.frame_key(s, f) for s, f in fmt.iter_frame_keys(out)}
+
+
+def _empty_manifest(path: Path) -> bool:
+    return path.name == fmt.MANIFEST_FILE and path.is_file() and path.stat().st_size == 0
 
 
 def _clear_dataset(out: Path) -> None:
@@ -141,8 +145,34 @@ def _stopped(config: RenderConfig, signum: int) -> str:
             f"run the same command with --resume to continue")
 
 
-def _render_dataset(config: RenderConfig, progress: bool,
-                    on_frame: Callable[[int, int], None] | None) -> RenderSummary:
+@dataclass
+class RenderPlan:
+    """Everything :func:`render_dataset` checks and resolves before it writes anything.
+
+    Attributes
+    ----------
+    config : RenderConfig
+        Validated, with ``device`` resolved to a kind.
+    device : DeviceChoice or None
+        The Cycles device here (None for other backends, and under Ray).
+    header : dict
+        The ``dataset.json`` content.
+    job : RenderJob
+        The work, with the frames already complete in ``config.out``.
+    first : tuple
+        (sequence, its sampled scene) of the first sequence to render, or (None, None).
+    """
+
+    config: RenderConfig
+    device: object
+    header: dict
+    job: RenderJob
+    first: tuple
+
+
+def plan_render(config: RenderConfig) -> RenderPlan:
+    """Check ``config`` against the flags, the preset, the derived totals and the output folder,
+    and sample the first scene, writing nothing.  Raises :class:`UsageError` (exit 2)."""
     from synthgen.backends import CYCLES_BACKENDS, get_backend, resolve_device
 
     config.validate()
@@ -163,12 +193,14 @@ def _render_dataset(config: RenderConfig, progress: bool,
         crowd = preset_crowd(preset, config.crowd)
         resolved["crowd"] = crowd
         resolved["scene"] = preset["name"]
+        check_totals(config, crowd)
     else:
         # a mix: the presets and weights drawn from; without --crowd each preset's default
         crowd = None if config.crowd is None else int(config.crowd)
         resolved["crowd"] = crowd if crowd is not None else {n: preset_crowd(p) for n, p in presets.items()}
         resolved["scene"] = "mix"
         resolved["scene_weights"] = dict(weights)
+        check_totals(config, max(preset_crowd(p, crowd) for p in presets.values()))
     header = fmt.dataset_header(resolved, config.roi_max_depth)
     done = prepare_output(config, header)
     if config.people == "anny":   # after every flag and preset check: a bad input is named before a missing install
@@ -181,26 +213,60 @@ def _render_dataset(config: RenderConfig, progress: bool,
     tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
     # sample the first scene before writing anything: a crowd that cannot fit fails here
     first = (tasks[0], job.scene(tasks[0])) if tasks else (None, None)
+    return RenderPlan(config, device, header, job, first)
 
+
+def _render_dataset(config: RenderConfig, progress: bool,
+                    on_frame: Callable[[int, int], None] | None) -> RenderSummary:
+    plan = plan_render(config)
+    config, device, header, job, first = plan.config, plan.device, plan.header, plan.job, plan.first
     out = job.out
+    created = not out.exists()
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OutputError(f"--out {out}: cannot create the folder ({exc.strerror})") from exc
-    with DatasetLock(out):
-        done = prepare_output(config, header)   # again, now that no other writer can change it
-        if config.overwrite:
-            _clear_dataset(out)
-        _remove_stale_temporaries(out)
-        if not (out / fmt.DATASET_FILE).exists():
-            fmt.write_json(out / fmt.DATASET_FILE, header)
-        job = RenderJob(out, config, preset, crowd, job.hours, frozenset(done), job.presets, job.weights)
-        tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
-        first_scene = first[1] if tasks and tasks[0] == first[0] else None
-        if device is not None and tasks and progress:   # --quiet: errors only
-            print(f"synthgen render: device: {device.describe()}"
-                  + (f", {os.cpu_count()} CPU threads" if not device.is_gpu else ""), file=sys.stderr, flush=True)
-        return _execute(job, tasks, first_scene, len(done), progress, on_frame)
+    try:
+        with DatasetLock(out):
+            done = prepare_output(config, header)   # again, now that no other writer can change it
+            if config.overwrite:
+                _clear_dataset(out)
+            _remove_stale_temporaries(out)
+            if not (out / fmt.DATASET_FILE).exists():
+                _write_header(out, header)
+            job = RenderJob(out, config, job.preset, job.crowd, job.hours, frozenset(done), job.presets,
+                            job.weights)
+            tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
+            first_scene = first[1] if tasks and tasks[0] == first[0] else None
+            if device is not None and tasks and progress:   # --quiet: errors only
+                print(f"synthgen render: device: {device.describe()}"
+                      + (f", {os.cpu_count()} CPU threads" if not device.is_gpu else ""), file=sys.stderr,
+                      flush=True)
+            return _execute(job, tasks, first_scene, len(done), progress, on_frame)
+    except BaseException:
+        if created:
+            _remove_if_empty(out)
+        raise
+
+
+def _write_header(out: Path, header: dict) -> None:
+    """``dataset.json`` with an empty manifest: a dataset with no frames yet is a valid, empty one.
+
+    The manifest comes first: a run killed between the two leaves an empty manifest and no
+    header, which :func:`prepare_output` takes for an empty folder."""
+    if not (out / fmt.MANIFEST_FILE).exists():
+        fmt.rewrite_manifest(out, [])
+    fmt.write_json(out / fmt.DATASET_FILE, header)
+
+
+def _remove_if_empty(out: Path) -> None:
+    """Remove the folder this run created when it holds nothing but the lock file (and an
+    empty manifest): a run stopped before its first frame leaves nothing behind."""
+    try:
+        if all(p.name == fmt.LOCK_FILE or _empty_manifest(p) for p in out.iterdir()):
+            shutil.rmtree(out)
+    except OSError:
+        pass
 
 
 def _execute(job: RenderJob, tasks: list[int], first_scene, skipped: int, progress: bool,

@@ -214,13 +214,27 @@ _LIMITS = {   # value ranges the code relies on, by key path suffix
     "people.teens": (0.0, 1000.0),
     "people.adults": (0.0, 1000.0),
     "people.elderly": (0.0, 1000.0),
+    "queue_direction_deg": (-720.0, 720.0),
     "lanes": (1, 20),
     "lane_spacing": (0.3, 10.0),
     "weight": (0.0, math.inf),
 }
 
 
+#: Every world coordinate (a polygon's points, a goal's position) lies within +-MAX_COORD_M metres.
+MAX_COORD_M = 10_000.0
+
+_POINT_LIMITS = {   # bounds of [x, y] pairs other than coordinates, by key path suffix
+    "ground.size": (1.0, 2 * MAX_COORD_M),
+}
+
+
 _RANGE_LIMITS = {   # bounds of [lo, hi] ranges the code relies on, by key path suffix
+    "camera.height_m": (0.1, 1000.0),
+    "camera.pitch_deg": (-89.0, 89.0),
+    "camera.hfov_deg": (1.0, 170.0),
+    "camera.roll_deg": (-90.0, 90.0),
+    "camera.azimuth_deg": (-720.0, 720.0),
     "camera_effects.barrel": (-0.2, 0.25),          # the mapping stays monotonic below 1/3
     "camera_effects.tangential": (-0.01, 0.01),
     "camera_effects.chromatic_aberration_px": (0.0, 5.0),
@@ -307,8 +321,12 @@ def _value(hint: Any, value: Any, where: str, key: str) -> Any:
         pair = _numbers(value, 2, where, key, "[lo, hi] numbers" if hint is Range else "[x, y] numbers")
         if hint is Range and pair[0] > pair[1]:
             raise UsageError(f"{where}: {key} must be [lo, hi] with lo <= hi, got {list(value)}")
-        for suffix, (lo, hi) in (_RANGE_LIMITS.items() if hint is Range else ()):
-            if (key == suffix or key.endswith("." + suffix)) and not (lo <= pair[0] and pair[1] <= hi):
+        limits = _RANGE_LIMITS if hint is Range else _POINT_LIMITS
+        bounds = [b for suffix, b in limits.items() if key == suffix or key.endswith("." + suffix)]
+        if hint is Point and not bounds:
+            bounds = [(-MAX_COORD_M, MAX_COORD_M)]   # a position
+        for lo, hi in bounds:
+            if not (lo <= min(pair) and max(pair) <= hi):
                 raise UsageError(f"{where}: {key} must lie within {lo:g}..{hi:g}, got {list(value)}")
         return pair
     if origin is tuple and len(args) == 2 and args[1] is Ellipsis:
@@ -349,7 +367,12 @@ def _numbers(value: Any, n: int, where: str, key: str, what: str) -> tuple[float
 def _polygon(value: Any, where: str, key: str) -> Polygon:
     if not isinstance(value, list) or len(value) < 3:
         raise UsageError(f"{where}: {key} needs at least 3 [x, y] points, got {_show(value)}")
-    return tuple(_numbers(p, 2, where, f"{key}[{i}]", "[x, y] numbers") for i, p in enumerate(value))
+    points = tuple(_numbers(p, 2, where, f"{key}[{i}]", "[x, y] numbers") for i, p in enumerate(value))
+    for i, point in enumerate(points):
+        if max(abs(c) for c in point) > MAX_COORD_M:
+            raise UsageError(f"{where}: {key}[{i}] must lie within -{MAX_COORD_M:g}..{MAX_COORD_M:g} m, "
+                             f"got {list(value[i])}")
+    return points
 
 
 def _show(value: Any) -> str:

@@ -11,6 +11,10 @@ from synthgen.tools.colorize import colorize_depth, depth_range
 from synthgen.dataset import open_dataset
 
 
+#: Frame rates a preview may play at (GIF frame durations are whole milliseconds).
+PREVIEW_FPS = (0.1, 100.0)
+
+
 class PreviewError(UsageError):
     """The preview cannot be made (no such sequence, unknown file type)."""
 
@@ -37,7 +41,12 @@ def write_preview(root: str | Path, out: str | Path, sequence: int = 0, fps: flo
     if out.suffix.lower() not in (".gif", ".mp4"):
         raise PreviewError(f"--out {out}: the preview is a .gif or an .mp4")
     if fps is None:
-        fps = float(open_dataset(root).header["config"].get("fps", 10.0))
+        fps = open_dataset(root).header["config"].get("fps", 10.0)
+        if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not PREVIEW_FPS[0] <= fps <= PREVIEW_FPS[1]:
+            fps = 10.0   # a dataset.json fps a preview cannot play: the default rate
+    elif not (isinstance(fps, (int, float)) and PREVIEW_FPS[0] <= fps <= PREVIEW_FPS[1]):   # also NaN
+        raise PreviewError(f"--fps {fps}: must be a number in {PREVIEW_FPS[0]:g}..{PREVIEW_FPS[1]:g}")
+    fps = float(fps)
     images = preview_frames(root, sequence, max_frames)
     out.parent.mkdir(parents=True, exist_ok=True)
     from synthgen.dataset import format as fmt

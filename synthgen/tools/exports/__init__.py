@@ -6,6 +6,10 @@ Each exporter module has ``export(ds, out, options) -> ExportResult``; this
 package holds the shared plumbing: output-folder checks, frame iteration with a
 progress bar (releasing each frame's arrays), atomic file writes and image
 placement (copy / symlink / hardlink), all through :mod:`synthgen.dataset.format`.
+
+An export is written into a hidden staging folder beside ``--out`` and moved into place
+only when it succeeded, so an export that stops (a corrupt frame, Ctrl-C) leaves no
+partial ``--out`` and its rerun needs no ``--overwrite``.
 """
 
 from __future__ import annotations
@@ -13,11 +17,13 @@ from __future__ import annotations
 import importlib
 import os
 import shutil
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator
 
 from synthgen.dataset import format as fmt
+from synthgen.dataset.paths import check_output_path
 from synthgen.errors import UsageError
 from synthgen.dataset import Dataset, Frame, open_dataset
 
@@ -99,23 +105,60 @@ def export(name: str, dataset: str | os.PathLike, out: str | os.PathLike, *, ima
     if len(ds) == 0:
         raise ExportError(f"{ds.root}: the manifest lists no completed frames")
     out_path = prepare_output(out, ds.root, overwrite)
-    return module.export(ds, out_path, ExportOptions(images=images, shard_size=shard_size, progress=progress))
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=f".{out_path.name}.", suffix=".tmp", dir=out_path.parent))
+    except OSError as exc:
+        raise ExportError(f"--out {out_path}: cannot write beside it ({exc.strerror or exc})") from None
+    try:
+        os.chmod(staging, 0o777 & ~_umask())   # mkdtemp makes it 0700; an export is meant to be shared
+        result = module.export(ds, staging, ExportOptions(images=images, shard_size=shard_size, progress=progress))
+        _publish(staging, out_path)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    result.out = out_path
+    result.details = {k: v.replace(str(staging), str(out_path)) if isinstance(v, str) else v
+                      for k, v in result.details.items()}
+    return result
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _publish(staging: Path, out: Path) -> None:
+    """Move the finished export from ``staging`` to ``out``: a rename where ``out`` is absent or
+    empty; under ``--overwrite`` each top-level entry replaces the one of the same name."""
+    if not out.exists() or not any(out.iterdir()):
+        if out.exists():
+            out.rmdir()
+        os.replace(staging, out)
+        return
+    for entry in staging.iterdir():
+        target = out / entry.name
+        if target.is_dir() and not target.is_symlink():
+            shutil.rmtree(target)
+        os.replace(entry, target)
+    staging.rmdir()
 
 
 # --------------------------------------------------------------------------- plumbing
 
 def prepare_output(out: str | os.PathLike, dataset_root: str | os.PathLike, overwrite: bool = False) -> Path:
-    """Check and create the output folder; returns it (absolute)."""
+    """Check the output folder and create its parent; returns it (absolute)."""
     out = Path(out).absolute()
     root = Path(dataset_root).absolute()
     if out == root or root.is_relative_to(out):
         raise ExportError(f"--out {out}: is (or contains) the dataset folder {root}")
-    if out.exists():
-        if not out.is_dir():
-            raise ExportError(f"--out {out}: exists and is not a directory")
-        if any(out.iterdir()) and not overwrite:
-            raise ExportError(f"--out {out}: not empty (use --overwrite to write into it)")
-    out.mkdir(parents=True, exist_ok=True)
+    check_output_path(out)
+    if out.exists() and any(out.iterdir()) and not overwrite:
+        raise ExportError(f"--out {out}: not empty (use --overwrite to write into it)")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ExportError(f"--out {out}: cannot create {out.parent} ({exc.strerror or exc})") from None
     return out
 
 
