@@ -113,10 +113,11 @@ def _run_verify(args: argparse.Namespace) -> int:
     print(report.format())
     if args.repair:
         dropped = repair(report)
-        if dropped or report.manifest_needs_rewrite:
+        if dropped or report.manifest_needs_rewrite or report.relisted:
+            listed = f" and with {len(report.relisted)} complete frames it had lost" if report.relisted else ""
             print(f"repaired: rewrote {args.dir}/manifest.jsonl without {len(dropped)} bad frames"
                   + (f" ({', '.join(dropped[:10])}{', ...' if len(dropped) > 10 else ''})" if dropped else "")
-                  + "; re-render them with: synthgen render ... --resume")
+                  + listed + "; re-render what is missing with: synthgen render ... --resume")
         else:
             print("repair: nothing to do")
     return 0 if report.ok else 1

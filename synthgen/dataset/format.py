@@ -302,10 +302,7 @@ def write_frame_files(root: str | os.PathLike, sequence: int, frame: int, *, rgb
     write_png(pass_path(root, sequence, frame, "roi"), roi_mask(depth, roi_max_depth))
     write_json(pass_path(root, sequence, frame, "meta"), meta)
     if manifest:
-        people = meta.get("people", [])
-        append_manifest(root, {"sequence": sequence, "frame": frame, "time_of_day": round(meta["time_of_day"], 4),
-                               "period": meta["period"], "people": len(people),
-                               "visible_people": sum(1 for p in people if p.get("bbox") is not None)})
+        append_manifest(root, manifest_entry(sequence, frame, meta))
 
 
 # --------------------------------------------------------------------------- dataset.json and manifest
@@ -362,27 +359,61 @@ def append_manifest(root: str | os.PathLike, entry: dict[str, Any]) -> None:
         raise OutputError(f"{path}: cannot append ({exc.strerror or exc})") from exc
 
 
+def scan_manifest(root: str | os.PathLike) -> Iterator[tuple[int, dict[str, Any] | None, str]]:
+    """Every non-blank line of ``manifest.jsonl``: (line number, entry or None, why not).
+
+    A line is an entry when it is UTF-8, a JSON object, and names an integer ``sequence``
+    and ``frame``; otherwise the entry is None and the reason says what it is (undecodable
+    bytes are one more corrupt line, never an exception).  Nothing when there is no manifest.
+    """
+    path = Path(root) / MANIFEST_FILE
+    try:
+        with open(path, "rb") as f:
+            raw = f.read()
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise FormatError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    for n, line in enumerate(raw.split(b"\n"), start=1):
+        if not line.strip():
+            continue
+        try:
+            text = line.decode("utf-8")
+        except UnicodeDecodeError:
+            yield n, None, "not UTF-8 text"
+            continue
+        try:
+            entry = json.loads(text)
+            int(entry["sequence"]), int(entry["frame"])
+        except (json.JSONDecodeError, KeyError, TypeError, ValueError, OverflowError):
+            yield n, None, "not a valid manifest entry"
+            continue
+        if not isinstance(entry, dict) or isinstance(entry["sequence"], bool) or isinstance(entry["frame"], bool):
+            yield n, None, "not a valid manifest entry"
+            continue
+        yield n, entry, ""
+
+
 def read_manifest(root: str | os.PathLike) -> list[dict[str, Any]]:
     """Completed frames, in the order they were finished.
 
-    A torn last line (a crash in the middle of an append) is ignored; duplicate
-    keys keep their last entry.
+    Lines that are not entries (a torn last line from a crash in the middle of an append,
+    undecodable bytes) are ignored: those frames count as not done; duplicate keys keep
+    their last entry.  ``synthgen verify`` reports such lines, ``--repair`` rewrites them.
     """
-    path = Path(root) / MANIFEST_FILE
-    if not path.exists():
-        return []
     entries: dict[str, dict[str, Any]] = {}
-    with open(path) as f:
-        for line in f:
-            line = line.strip()
-            if not line:
-                continue
-            try:
-                entry = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            entries[frame_key(entry["sequence"], entry["frame"])] = entry
+    for _, entry, _ in scan_manifest(root):
+        if entry is not None:
+            entries[frame_key(int(entry["sequence"]), int(entry["frame"]))] = entry
     return list(entries.values())
+
+
+def manifest_entry(sequence: int, frame: int, meta: dict[str, Any]) -> dict[str, Any]:
+    """The manifest line of a complete frame, from its metadata (the writer's and ``--repair``'s)."""
+    people = meta.get("people", [])
+    return {"sequence": sequence, "frame": frame, "time_of_day": round(meta["time_of_day"], 4),
+            "period": meta["period"], "people": len(people),
+            "visible_people": sum(1 for p in people if p.get("bbox") is not None)}
 
 
 def rewrite_manifest(root: str | os.PathLike, entries: list[dict[str, Any]]) -> None:

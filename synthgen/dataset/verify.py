@@ -32,7 +32,6 @@ written by :mod:`synthgen.testing`.
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -75,6 +74,7 @@ class VerifyReport:
     warnings: list[Problem] = field(default_factory=list)
     bad_frames: list[str] = field(default_factory=list)
     manifest_needs_rewrite: bool = False
+    relisted: list[str] = field(default_factory=list)
 
     @property
     def ok(self) -> bool:
@@ -357,18 +357,14 @@ def _scan_manifest(root: Path) -> tuple[list[dict[str, Any]], list[Problem]]:
     if not path.exists():
         problems.append(Problem("", fmt.MANIFEST_FILE, "missing"))
         return [], problems
-    lines = path.read_text(errors="replace").splitlines()
+    last = max((n for n, _, _ in fmt.scan_manifest(root)), default=0)
     seen: dict[str, int] = {}
-    for n, line in enumerate(lines, start=1):
-        if not line.strip():
+    for n, entry, why in fmt.scan_manifest(root):
+        if entry is None:
+            torn = " (a torn last line: an interrupted append)" if n == last and why != "not UTF-8 text" else ""
+            problems.append(Problem("", fmt.MANIFEST_FILE, f"line {n} is {why}{torn}"))
             continue
-        try:
-            entry = json.loads(line)
-            key = fmt.frame_key(int(entry["sequence"]), int(entry["frame"]))
-        except (json.JSONDecodeError, KeyError, TypeError, ValueError):
-            torn = " (a torn last line: an interrupted append)" if n == len(lines) else ""
-            problems.append(Problem("", fmt.MANIFEST_FILE, f"line {n} is not a valid manifest entry{torn}"))
-            continue
+        key = fmt.frame_key(int(entry["sequence"]), int(entry["frame"]))
         if key in seen:
             problems.append(Problem(key, fmt.MANIFEST_FILE, f"duplicate manifest line {n} (first on line {seen[key]})"))
         else:
@@ -462,15 +458,52 @@ def verify_dataset(path: str | os.PathLike, workers: int | None = None, progress
 
 
 def repair(report: VerifyReport) -> list[str]:
-    """Rewrite the manifest without ``report.bad_frames`` (and without duplicate or torn lines).
+    """Rewrite the manifest from the frames on disk: without ``report.bad_frames`` (and without
+    duplicate, torn or undecodable lines), and with every unlisted frame that is complete
+    and passes :func:`check_frame` listed again.
 
-    Returns the frame keys dropped.  ``synthgen render ... --resume`` then re-renders them.
+    Takes the dataset's writer lock (:class:`~synthgen.dataset.lock.DatasetLock`), so it
+    never rewrites a manifest a render is appending to (:class:`~synthgen.errors.BusyError`).
+    Returns the frame keys dropped; ``report.relisted`` gets the keys listed again.
+    ``synthgen render ... --resume`` then re-renders the dropped ones.
     """
+    from synthgen.dataset.lock import DatasetLock
+
     root = report.root
     bad = set(report.bad_frames)
-    if not bad and not report.manifest_needs_rewrite:
-        return []
-    entries = fmt.read_manifest(root)
-    keep = [e for e in entries if fmt.frame_key(int(e["sequence"]), int(e["frame"])) not in bad]
-    fmt.rewrite_manifest(root, keep)
+    with DatasetLock(root, flag="verify --repair"):
+        entries = fmt.read_manifest(root)
+        keep = [e for e in entries if fmt.frame_key(int(e["sequence"]), int(e["frame"])) not in bad]
+        relisted = _relist(root, {fmt.frame_key(int(e["sequence"]), int(e["frame"])) for e in entries})
+        report.relisted = [fmt.frame_key(s, f) for s, f, _ in relisted]
+        if not bad and not report.manifest_needs_rewrite and not relisted:
+            return []
+        fmt.rewrite_manifest(root, keep + [fmt.manifest_entry(s, f, meta) for s, f, meta in relisted])
     return sorted(bad)
+
+
+def _below(index: int, count: Any) -> bool:
+    return isinstance(count, int) and not isinstance(count, bool) and 0 <= index < count
+
+
+def _relist(root: Path, listed: set[str]) -> list[tuple[int, int, dict[str, Any]]]:
+    """(sequence, frame, meta) of every frame on disk that the manifest lacks and that is
+    complete and valid, within the dataset's sequences and frames: what a lost or undecodable
+    manifest line no longer lists."""
+    header = fmt.read_header(root)
+    context = frame_context(header)
+    config = header.get("config") or {}
+    found = []
+    for warning in _unlisted(root, listed):
+        seq, frame = (int(part) for part in warning.frame_key.split("/"))
+        if not (_below(seq, config.get("sequences")) and _below(frame, config.get("frames"))):
+            continue   # not a frame of this dataset's config
+        if check_frame(root, seq, frame, context):
+            continue
+        try:
+            meta = fmt.read_json(fmt.pass_path(root, seq, frame, "meta"))
+            fmt.manifest_entry(seq, frame, meta)
+        except (fmt.FormatError, KeyError, TypeError, ValueError):
+            continue
+        found.append((seq, frame, meta))
+    return sorted(found, key=lambda t: (t[0], t[1]))

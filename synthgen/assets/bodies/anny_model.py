@@ -83,10 +83,18 @@ def cache_dir() -> Path:
 
 
 def check_cache() -> None:
-    """Refuse to render when anny's cache was not built (building it takes a minute and ~1.4 GB)."""
-    if not (cache_dir() / _CACHE_MARKER).exists():
+    """Refuse to render when anny's cache was not built (building it takes a minute and ~1.4 GB),
+    or cannot be read: the message names the real cause (missing, permission denied, ...)."""
+    marker = cache_dir() / _CACHE_MARKER
+    try:
+        with open(marker, "rb"):
+            pass
+    except FileNotFoundError:
         raise UsageError(f"--people anny: anny's model cache is missing in {cache_dir()}; build it once with "
-                         f"`{BUILD_COMMAND}` (or set ANNY_CACHE_DIR)")
+                         f"`{BUILD_COMMAND}` (or set ANNY_CACHE_DIR)") from None
+    except OSError as exc:
+        raise UsageError(f"--people anny: anny's model cache in {cache_dir()} cannot be read "
+                         f"({marker}: {exc.strerror or exc}); fix its permissions or set ANNY_CACHE_DIR") from None
 
 
 def build_cache(progress=print) -> Path:
