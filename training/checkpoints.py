@@ -63,9 +63,10 @@ def read_checkpoint(path: str | os.PathLike) -> dict[str, Any]:
         raise UsageError(f"checkpoint {path}: no such file")
     try:
         ckpt = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as exc:
-        raise DataError(f"checkpoint {path}: not a readable checkpoint ({type(exc).__name__}: "
-                        f"{str(exc).splitlines()[0] if str(exc) else ''})") from None
+    except Exception:
+        # synthgen's own words: torch's message advises weights_only=False, which would run the file's code
+        raise DataError(f"checkpoint {path}: not a readable checkpoint (corrupt, not a PyTorch file, or holding "
+                        f"more than tensors and plain values; synthgen loads weights only, never code)") from None
     _check_header(ckpt, path)
     return ckpt
 
