@@ -20,7 +20,7 @@ from synthgen.errors import UsageError
 from synthgen.core.camera import MOUNTS
 from synthgen.core.materials import GROUND_MATERIALS
 from synthgen.scene.catalog import available_presets, preset_path, scene_mix
-from synthgen.scene.schema import Preset, parse
+from synthgen.scene.schema import Preset, fill_defaults, parse
 
 __all__ = ["available_presets", "load_preset", "load_scene", "parse_preset", "preset_path", "pick_preset"]
 
@@ -82,6 +82,7 @@ def load_preset(name: str) -> dict[str, Any]:
         raise UsageError(f"preset {path}: cannot read ({exc.strerror})") from None
     table.setdefault("name", path.stem)
     parse_preset(table, f"preset {path}")
+    fill_defaults(Preset, table)   # the code reads the raw table: every key a preset may omit is there
     for key in ("props", "scatter", "goals"):
         table.setdefault(key, [])
     table.setdefault("crowd", {})

@@ -293,6 +293,34 @@ def parse(cls: type, data: Any, where: str, path: str = "") -> Any:
     return cls(**values)
 
 
+def fill_defaults(cls: type, data: dict) -> dict:
+    """Write the schema's defaults into ``data`` (a table :func:`parse` accepted), in place.
+
+    Every field missing from a table that is present gets its default, in TOML form (lists,
+    not tuples); optional fields without a default (None) and absent sub-tables stay absent,
+    where the code reading the table has its own rule (e.g. no ``[far_field]``).  The code
+    reads the raw table, so a key a preset may leave out must be there for it.
+    """
+    hints = typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        hint = hints[f.name]
+        if typing.get_origin(hint) in (typing.Union, types.UnionType):
+            hint = next(a for a in typing.get_args(hint) if a is not type(None))
+        if f.name in data:
+            if dataclasses.is_dataclass(hint) and isinstance(data[f.name], dict):
+                fill_defaults(hint, data[f.name])
+            elif typing.get_origin(hint) is tuple and dataclasses.is_dataclass(typing.get_args(hint)[0]):
+                for item in data[f.name]:
+                    fill_defaults(typing.get_args(hint)[0], item)
+        elif f.default is not dataclasses.MISSING and f.default is not None:
+            data[f.name] = _toml_form(f.default)
+    return data
+
+
+def _toml_form(value: Any) -> Any:
+    return [_toml_form(v) for v in value] if isinstance(value, tuple) else value
+
+
 #: ``typing.get_type_hints`` rebuilds a bare ``tuple[float, float]`` annotation, losing which
 #: alias it was (Range and Point are equal); the written annotation tells them apart.
 _ALIASES = {"Range": Range, "Point": Point, "Polygon": Polygon}
