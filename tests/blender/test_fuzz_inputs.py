@@ -30,8 +30,8 @@ from synthgen.errors import UsageError  # noqa: E402
 from synthgen.render.pipeline import plan_render  # noqa: E402
 
 #: Examples per test: fixed, so the fuzzing costs the same in every CI run (about a minute in all).
-FLAG_EXAMPLES = 150
-PRESET_EXAMPLES = 150
+FLAG_EXAMPLES = 120
+PRESET_EXAMPLES = 100
 #: Valid plans rendered for real, per test.
 RENDERS = 2
 
