@@ -55,7 +55,8 @@ def test_preset_parses(preset, room):
     w, d, h = room["size"]
     assert 4.0 <= w <= 8.0 and 4.0 <= d <= 8.0 and 2.5 <= h <= 3.2
     crowd = preset["crowd"]
-    assert crowd == {"default": 6, "queue_fraction": 0.0, "cluster_fraction": 0.5, "max": 8}
+    assert crowd == {"default": 6, "queue_fraction": 0.0, "cluster_fraction": 0.5, "max": 8,
+                     "packed_fraction": 0.0}   # the schema default, filled in
     for goal in preset["goals"]:
         assert goal["kind"] in ("stall", "exit") and 0.0 <= goal["queue_direction_deg"] < 360.0
         assert points_in_polygon(np.array([goal["position"]]), _interior(room))[0]
