@@ -142,6 +142,14 @@ def _watch(sock: socket.socket, done: threading.Event, describe: Callable[[int],
             _stop_now(describe, stderr)
 
 
+def _wakeup_pair() -> tuple[socket.socket, socket.socket]:
+    """(reader, writer): the C signal handler writes each signal's number to ``writer``."""
+    reader, writer = socket.socketpair()
+    reader.setblocking(False)
+    writer.setblocking(False)
+    return reader, writer
+
+
 def _reset() -> None:
     _state.update(signum=None, count=0, first=0.0)
 
@@ -166,9 +174,7 @@ def stopping_on_signals(describe: Callable[[int], str] | None = None,
         yield
         return
     _reset()
-    reader, writer = socket.socketpair()
-    reader.setblocking(False)
-    writer.setblocking(False)
+    reader, writer = _wakeup_pair()
     stderr = os.dup(2)   # the real stderr, even while a native library's output is silenced
     previous = {s: signal.signal(s, _handler) for s in _SIGNALS}
     old_fd = signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
@@ -197,9 +203,7 @@ def install_worker() -> None:
     render stops at its next :func:`check` (its Cycles render is cancelled by the breakers).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    reader, writer = socket.socketpair()
-    reader.setblocking(False)
-    writer.setblocking(False)
+    reader, writer = _wakeup_pair()
     signal.signal(signal.SIGTERM, _handler)
     signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
     # the process lives as long as the pool: the socket pair and the thread stay for good
