@@ -216,10 +216,15 @@ def check_number(flag: str, value: Any, lo: float | None = None, hi: float | Non
     if lo is None or hi is None:
         lo, hi = LIMITS[flag]
     kind = "an integer" if integer else "a number"
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not float(value).is_integer()):
-        raise UsageError(f"{flag} {value!r}: must be {kind} in {lo:g}..{hi:g}")
-    if not math.isfinite(value) or not lo <= value <= hi:
-        raise UsageError(f"{flag} {value}: must be {kind} in {lo:g}..{hi:g}")
+    span = "..".join(str(b) if isinstance(b, int) else f"{b:g}" for b in (lo, hi))
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or (integer and isinstance(value, float) and not value.is_integer()):
+        raise UsageError(f"{flag} {value!r}: must be {kind} in {span}")
+    # an int is compared as an int: Python's ints are unbounded, float() of a huge one overflows
+    if (isinstance(value, float) and not math.isfinite(value)) or not lo <= value <= hi:
+        digits = len(str(abs(value))) if isinstance(value, int) else 0
+        shown = f"{str(value)[:12]}... ({digits} digits)" if digits > 30 else value
+        raise UsageError(f"{flag} {shown}: must be {kind} in {span}")
 
 
 def check_totals(config: "RenderConfig", crowd: int | None = None) -> None:
