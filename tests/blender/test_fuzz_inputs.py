@@ -47,7 +47,7 @@ TEXT_FLAGS = ["--hours", "--resolution", "--scene", "--weather", "--quality", "-
               "--date", "--timezone", "--backend"]
 
 numbers = st.one_of(st.integers(-10**20, 10**20), st.floats(allow_nan=True, allow_infinity=True),
-                    st.sampled_from([0, 1, -1, 2**63, 2**64, 5000, 5001, 100000, 100001, 1e-9, 1e308]))
+                    st.sampled_from([0, 1, -1, 2**63, 2**64, 10**400, 5000, 5001, 100000, 100001, 1e-9, 1e308]))
 words = st.one_of(st.text(max_size=12), st.sampled_from(
     ["day", "night", "6-9", "22-2", "25", "-1", "320x240", "0x0", "99999x2", "1x1", "mix", "plaza:2,street:-1",
      "plaza:nan", "fog", "draft", "final", "cpu", "cuda", "cctv", "anny", "2026-02-30", "UTC", "Mars/Olympus",

@@ -43,6 +43,7 @@ def dataset(tmp_path):
     (["--latitude", "nan"], "--latitude"),
     (["--samples", "100000000"], "--samples"),
     (["--seed", str(2**64)], "--seed"),
+    (["--seed", "1" + "0" * 400], "(401 digits)"),
     (["--sequences", "100000", "--frames", "100000"], "--sequences 100000 x --frames 100000"),
     (["--sequences", "1000", "--frames", "2000"], "frames per dataset"),
     (["--crowd", "5000", "--frames", "1000"], "person-frames"),
