@@ -32,8 +32,8 @@ from synthgen.render.pipeline import plan_render  # noqa: E402
 #: Examples per test: fixed, so the fuzzing costs the same in every CI run (about a minute in all).
 FLAG_EXAMPLES = 120
 PRESET_EXAMPLES = 100
-#: Valid plans rendered for real, per test.
-RENDERS = 2
+#: Valid plans rendered for real: flag changes, and preset mutations (which may break a build).
+FLAG_RENDERS, PRESET_RENDERS = 1, 2
 
 SCENES = sorted((Path(__file__).resolve().parents[2] / "scenes").glob("*.toml"))
 TINY = ["--people", "primitive", "--crowd", "3", "--resolution", "32x24", "--samples", "1", "--sequences", "1",
@@ -86,8 +86,8 @@ def _plan(argv: list[str]) -> tuple[int, list[str]]:
 
 
 class _Renders:
-    def __init__(self) -> None:
-        self.left = RENDERS
+    def __init__(self, left: int) -> None:
+        self.left = left
 
     def render_if_cheap(self, argv: list[str], out: Path) -> None:
         """Render a valid plan for real when it is tiny (and renders are left): it must verify."""
@@ -114,7 +114,7 @@ def _check(argv: list[str], out: Path, renders: _Renders) -> None:
 
 
 def test_fuzz_render_flags():
-    renders = _Renders()
+    renders = _Renders(FLAG_RENDERS)
 
     @FUZZ
     @given(flag_changes())
@@ -202,7 +202,7 @@ def preset_mutations(draw) -> tuple[Path, dict]:
 
 
 def test_fuzz_presets():
-    renders = _Renders()
+    renders = _Renders(PRESET_RENDERS)
 
     @settings(FUZZ, max_examples=PRESET_EXAMPLES)
     @given(preset_mutations())
