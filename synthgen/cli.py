@@ -86,9 +86,16 @@ def render_config(args: argparse.Namespace) -> RenderConfig:
 
 
 def _run_render(args: argparse.Namespace) -> int:
-    from synthgen.render.pipeline import render_dataset
+    from synthgen.core import interrupts
 
-    summary = render_dataset(render_config(args), progress=not args.quiet)
+    config = render_config(args)
+    # from the start: a Ctrl-C during the imports below (some libraries swallow KeyboardInterrupt
+    # while they import) stops the render before anything is written
+    with interrupts.stopping_on_signals(lambda signum: f"synthgen render: {Interrupted(signum)} "
+                                                        f"before anything was written"):
+        from synthgen.render.pipeline import render_dataset
+
+        summary = render_dataset(config, progress=not args.quiet)
     print(summary)
     return 0
 

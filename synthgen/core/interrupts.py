@@ -43,7 +43,7 @@ GRACE_S = 3.0
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
-_state = {"signum": None, "count": 0, "first": 0.0}
+_state = {"signum": None, "count": 0, "first": 0.0, "active": False, "describe": None}
 _breakers: list[Callable[[], None]] = []
 _killers: list[Callable[[], None]] = []
 
@@ -102,8 +102,9 @@ def _break() -> None:
             pass
 
 
-def _stop_now(describe: Callable[[int], str] | None, stderr: int) -> None:
+def _stop_now(stderr: int) -> None:
     signum = _state["signum"] or signal.SIGINT
+    describe = _state["describe"]
     for killer in list(_killers):
         try:
             killer()
@@ -121,8 +122,7 @@ def _stop_now(describe: Callable[[int], str] | None, stderr: int) -> None:
     os._exit(128 + signum)
 
 
-def _watch(sock: socket.socket, done: threading.Event, describe: Callable[[int], str] | None,
-           grace_s: float | None, stderr: int) -> None:
+def _watch(sock: socket.socket, done: threading.Event, grace_s: float | None, stderr: int) -> None:
     while not done.is_set():
         readable, _, _ = select.select([sock], [], [], 0.1)
         if readable:
@@ -139,7 +139,7 @@ def _watch(sock: socket.socket, done: threading.Event, describe: Callable[[int],
         _break()
         late = grace_s is not None and time.monotonic() - _state["first"] > grace_s
         if _state["count"] >= 2 or late:
-            _stop_now(describe, stderr)
+            _stop_now(stderr)
 
 
 def _wakeup_pair() -> tuple[socket.socket, socket.socket]:
@@ -151,7 +151,7 @@ def _wakeup_pair() -> tuple[socket.socket, socket.socket]:
 
 
 def _reset() -> None:
-    _state.update(signum=None, count=0, first=0.0)
+    _state.update(signum=None, count=0, first=0.0, active=False, describe=None)
 
 
 @contextlib.contextmanager
@@ -169,17 +169,27 @@ def stopping_on_signals(describe: Callable[[int], str] | None = None,
         for the run (a second signal still stops it at once).
 
     Outside the main thread (where Python cannot install signal handlers) this does nothing.
+    Nested in another (the CLI's, around its imports), it only puts its ``describe`` in place.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    if _state["active"]:
+        outer = _state["describe"]
+        _state["describe"] = describe or outer
+        try:
+            yield
+        finally:
+            _state["describe"] = outer
+        return
     _reset()
+    _state.update(active=True, describe=describe)
     reader, writer = _wakeup_pair()
     stderr = os.dup(2)   # the real stderr, even while a native library's output is silenced
     previous = {s: signal.signal(s, _handler) for s in _SIGNALS}
     old_fd = signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
     done = threading.Event()
-    watchdog = threading.Thread(target=_watch, args=(reader, done, describe, grace_s, stderr),
+    watchdog = threading.Thread(target=_watch, args=(reader, done, grace_s, stderr),
                                 name="synthgen-interrupts", daemon=True)
     watchdog.start()
     try:
@@ -207,7 +217,7 @@ def install_worker() -> None:
     signal.signal(signal.SIGTERM, _handler)
     signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
     # the process lives as long as the pool: the socket pair and the thread stay for good
-    threading.Thread(target=_watch, args=(reader, threading.Event(), None, None, 2),
+    threading.Thread(target=_watch, args=(reader, threading.Event(), None, 2),
                      name="synthgen-interrupts", daemon=True).start()
     _keep.extend((reader, writer))
 

@@ -131,7 +131,11 @@ def render_dataset(config: RenderConfig, progress: bool = True,
         A write failed; completed frames stay listed and ``--resume`` continues.
     """
     with interrupts.stopping_on_signals(lambda signum: "synthgen render: " + _stopped(config, signum)):
-        return _render_dataset(config, progress, on_frame)
+        try:
+            interrupts.check()   # a Ctrl-C before this call (during the caller's imports)
+            return _render_dataset(config, progress, on_frame)
+        except Interrupted as exc:   # the frames complete now, and how to continue
+            raise Interrupted(exc.signum, _stopped(config, exc.signum)) from None
 
 
 def _stopped(config: RenderConfig, signum: int) -> str:
@@ -219,6 +223,7 @@ def plan_render(config: RenderConfig) -> RenderPlan:
 def _render_dataset(config: RenderConfig, progress: bool,
                     on_frame: Callable[[int, int], None] | None) -> RenderSummary:
     plan = plan_render(config)
+    interrupts.check()   # a Ctrl-C while planning: stop before anything is written
     config, device, header, job, first = plan.config, plan.device, plan.header, plan.job, plan.first
     out = job.out
     created = not out.exists()
@@ -298,8 +303,6 @@ def _execute(job: RenderJob, tasks: list[int], first_scene, skipped: int, progre
             from synthgen.render.local import render_local
 
             render_local(job, tasks, report, first_scene)
-    except Interrupted as exc:
-        raise Interrupted(exc.signum, _stopped(config, exc.signum)) from None
     except OutputError as exc:
         complete = len(job.refreshed().done)
         total = config.sequences * config.frames

@@ -97,3 +97,17 @@ def test_a_second_signal_stops_at_once_and_sigterm_exits_143(tmp_path):
     code, seconds, err = _interrupt(out, [signal.SIGTERM, signal.SIGTERM], gap=0.05)
     _check_stopped(out, code, seconds, err, 143)
     assert seconds < 2.0
+
+
+def test_ctrl_c_while_starting_writes_nothing(tmp_path):
+    """During the imports and the checks (some libraries swallow KeyboardInterrupt while they import)."""
+    out = tmp_path / "ds"
+    proc = subprocess.Popen([sys.executable, "-m", "synthgen", "render", "--out", str(out), *ARGS],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    lines = err.strip().splitlines()
+    assert proc.returncode == 130 and len(lines) == 1, lines
+    assert "before anything was written" in lines[0] or "0 of 6 frames are complete" in lines[0], lines
+    assert not out.exists() or verify_dataset(out, workers=1).ok
