@@ -129,6 +129,8 @@ def _break_flag():
     """
     import ctypes
 
+    if tuple(bpy.app.version[:2]) != (5, 0):   # the offsets are those of Blender 5.0's struct
+        return None
     try:
         maps = open("/proc/self/maps").read().splitlines()
         path = next(line.split()[5] for line in maps if line.rstrip().endswith("/bpy/__init__.so"))

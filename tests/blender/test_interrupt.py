@@ -111,3 +111,11 @@ def test_ctrl_c_while_starting_writes_nothing(tmp_path):
     assert proc.returncode == 130 and len(lines) == 1, lines
     assert "before anything was written" in lines[0] or "0 of 6 frames are complete" in lines[0], lines
     assert not out.exists() or verify_dataset(out, workers=1).ok
+
+
+def test_blenders_break_flag_is_found_and_verified():
+    """The Cycles backend can cancel a render in flight (else a stop waits for the grace period)."""
+    from synthgen.backends import cycles
+
+    flag = cycles._break_flag()
+    assert flag is not None and flag.value is False
