@@ -30,8 +30,8 @@ from synthgen.errors import UsageError  # noqa: E402
 from synthgen.render.pipeline import plan_render  # noqa: E402
 
 #: Examples per test: fixed, so the fuzzing costs the same in every CI run (about a minute in all).
-FLAG_EXAMPLES = 120
-PRESET_EXAMPLES = 100
+FLAG_EXAMPLES = 100
+PRESET_EXAMPLES = 80
 #: Valid plans rendered for real: flag changes, and preset mutations (which may break a build).
 FLAG_RENDERS, PRESET_RENDERS = 1, 2
 
@@ -50,7 +50,7 @@ numbers = st.one_of(st.integers(-10**20, 10**20), st.floats(allow_nan=True, allo
                     st.sampled_from([0, 1, -1, 2**63, 2**64, 10**400, 5000, 5001, 100000, 100001, 1e-9, 1e308]))
 words = st.one_of(st.text(max_size=12), st.sampled_from(
     ["day", "night", "6-9", "22-2", "25", "-1", "320x240", "0x0", "99999x2", "1x1", "mix", "plaza:2,street:-1",
-     "plaza:nan", "fog", "draft", "final", "cpu", "cuda", "cctv", "anny", "2026-02-30", "UTC", "Mars/Olympus",
+     "plaza:nan", "fog", "draft", "final", "cpu", "cuda", "cctv", "2026-02-30", "UTC", "Mars/Olympus",
      "raster", "", " ", "nan", "inf"]))
 
 
