@@ -188,3 +188,16 @@ def test_anny_cache_error_names_the_real_cause(tmp_path, monkeypatch):
     monkeypatch.setattr(anny_model, "open", denied, raising=False)
     with pytest.raises(UsageError, match="Permission denied"):
         anny_model.check_cache()
+
+
+def test_export_overwrite_replaces_only_what_it_writes(dataset, tmp_path, capsys):
+    out = tmp_path / "mot"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    code, err, _ = run(capsys, "export", "mot", dataset, "--out", out, "--quiet")
+    assert code == 2 and "not empty" in err[0], err
+    for _ in range(2):
+        code, err, printed = run(capsys, "export", "mot", dataset, "--out", out, "--overwrite", "--quiet")
+        assert code == 0 and f"-> {out}" in printed, err
+    assert (out / "notes.txt").read_text() == "mine" and (out / "synthgen-0000" / "gt" / "gt.txt").exists()
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []   # no staging folder left
