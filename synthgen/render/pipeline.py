@@ -3,11 +3,13 @@
 Order of work, so that bad input never writes anything and a crash never
 corrupts what was written:
 
-1. validate the config and the preset, check the output folder, and sample
-   the first scene (a crowd that cannot fit fails here);
+1. :func:`plan_render`: validate the config and the preset, cap the derived totals,
+   check the output folder, and sample the first scene (a crowd that cannot fit fails
+   here); nothing is written, and a folder this run creates is removed again if the run
+   stops before its header;
 2. take the dataset's writer lock (a second writer gets :class:`BusyError`),
    and re-check the folder under it;
-3. write ``dataset.json``;
+3. write an empty ``manifest.jsonl`` and ``dataset.json`` (a valid, empty dataset);
 4. hand the sequences to an executor (:mod:`.local`, :mod:`.processes` or
    :mod:`.ray_cluster`): per sequence, save ``scene.json``, build the scene in
    the backend once, then per frame render, write every pass atomically and
