@@ -19,6 +19,7 @@ from typing import Any, Sequence
 
 from synthgen.errors import DataError, SynthgenError, UsageError
 
+from .camera import DEFAULT_HFOV_DEG
 from .data.checks import DEPTH_FORMATS, SPLITS
 from .data.registry import DATA_KINDS, default_split, detect_kind, open_source
 
@@ -85,8 +86,10 @@ def add_train_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
                     help="also load D from --init-from (default: D is re-initialised)")
     ft.add_argument("--freeze-encoder-epochs", type=int, default=None, metavar="K",
                     help="keep the generator encoder fixed for the first K epochs")
-    ft.add_argument("--remap-output", choices=("affine", "keep"), default="affine",
-                    help="depth range change: exact affine map after tanh (default) or keep the weights as they "
+    ft.add_argument("--remap-output", choices=("auto", "affine", "map", "keep"), default="auto",
+                    help="depth encoding change: an exact affine map after tanh (affine: same kind, e.g. linear "
+                         "20 m -> 10 m), an exact non-linear map (map: any -> any, e.g. log 250 m -> linear "
+                         "10 m), auto (affine where it exists, else map; default), or keep the weights as they "
                          "are and let fine-tuning adapt (see docs/training.md)")
     return parser
 
@@ -134,6 +137,34 @@ def run_train(args: argparse.Namespace) -> int:
     return 0
 
 
+# ----------------------------------------------------------------------------- camera
+
+
+def _add_camera_args(parser: argparse.ArgumentParser, data: str) -> None:
+    g = parser.add_argument_group("camera (camera-aware models; see docs/training.md)")
+    g.add_argument("--hfov", type=float, default=None, metavar="DEG",
+                   help=f"horizontal field of view of the camera, degrees (centred, square pixels); default: "
+                        f"{data}, else {DEFAULT_HFOV_DEG:g} degrees")
+    g.add_argument("--K", default=None, metavar="FX,FY,CX,CY",
+                   help="intrinsics in the images' pixels: fx,fy,cx,cy, 9 numbers, or a JSON file (3x3)")
+
+
+def _camera_args(args: argparse.Namespace) -> tuple[Any, float | None]:
+    """``(K or None, hfov or None)`` from ``--K`` / ``--hfov``, checked (:class:`UsageError`)."""
+    from .camera import hfov_intrinsics, parse_intrinsics
+
+    if args.hfov is not None and args.K is not None:
+        raise UsageError("give at most one of --hfov DEG and --K fx,fy,cx,cy")
+    if args.hfov is not None:
+        hfov_intrinsics(64, 48, args.hfov)  # the range check
+    return (parse_intrinsics(args.K) if args.K is not None else None), args.hfov
+
+
+def _camera_note(predictor: Any, K: Any, hfov: float | None) -> None:
+    if not predictor.camera_aware and (K is not None or hfov is not None):
+        print("note: the model is not camera-aware; --hfov / --K do not change its prediction")
+
+
 # ----------------------------------------------------------------------------- evaluate
 
 def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
@@ -163,6 +194,8 @@ def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
     parser.add_argument("--device", default=None, choices=("cpu", "cuda", "auto"), help="override the device")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     _add_data_args(parser, "test")
+    _add_camera_args(parser, "the dataset's own intrinsics (synthgen meta K, outdoor_lidar intrinsics.json, "
+                             "NYU's camera)")
     _add_people_eval_args(parser)
     return parser
 
@@ -182,6 +215,11 @@ def _run_people_evaluate(args: argparse.Namespace) -> int | None:
 
 def run_evaluate(args: argparse.Namespace) -> int:
     """Run ``evaluate``: print a metrics table, optionally save JSON; returns 0."""
+    K, hfov = _camera_args(args)
+    from .eval.people_cli import wants_people
+
+    if (K is not None or hfov is not None) and wants_people(args):
+        raise UsageError(f"--hfov / --K: {args.data} is people-v1 data, whose frames carry their own K")
     people = _run_people_evaluate(args)
     if people is not None:
         return people
@@ -214,10 +252,11 @@ def run_evaluate(args: argparse.Namespace) -> int:
     if max_depth is None and getattr(source, "evaluation_max_depth", None) is not None:
         max_depth = float(source.evaluation_max_depth)  # lidar: 80 m, the KITTI cap, not the model's range
     predictor = Predictor(args.checkpoint, device=args.device)
+    _camera_note(predictor, K, hfov)
     result = evaluate(predictor, source, args.mask, eigen_crop=args.eigen_crop, min_depth=args.min_depth,
                       max_depth=max_depth, limit=args.limit, progress=not args.no_progress,
                       align="all" if align == "all" else align, people=args.people,
-                      people_align=None)
+                      people_align=None, K=K, hfov=hfov)
     result["checkpoint"], result["data"] = str(args.checkpoint), str(args.data)
     result["data_kind"], result["split"] = data["data_kind"], data["split"]
     m = result["metrics"]
@@ -247,6 +286,7 @@ def add_predict_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
     parser.add_argument("images", nargs="+", help="input images (any size; any format OpenCV reads)")
     parser.add_argument("--out", required=True, help="output folder: NAME.exr (metres, channel Z) + NAME.png")
     parser.add_argument("--device", default=None, choices=("cpu", "cuda", "auto"), help="override the device")
+    _add_camera_args(parser, "none known")
     return parser
 
 
@@ -254,6 +294,7 @@ def run_predict(args: argparse.Namespace) -> int:
     """Run ``predict``: one EXR (metres) and one colourized PNG per image; returns 0."""
     if not Path(args.checkpoint).is_file():
         raise UsageError(f"checkpoint {args.checkpoint}: no such file")
+    K, hfov = _camera_args(args)
     from .eval.inference import output_stems, read_image
 
     images = []
@@ -272,10 +313,14 @@ def run_predict(args: argparse.Namespace) -> int:
     from .eval.inference import Predictor
     from .viz import colourize_depth
 
+    from .camera import hfov_intrinsics
+
     predictor = Predictor(args.checkpoint, device=args.device)
+    _camera_note(predictor, K, hfov)
     out.mkdir(parents=True, exist_ok=True)
     for path, stem, img in zip(args.images, output_stems(args.images), images):
-        depth = predictor.predict(img)  # no mask for photos: the gate gets all ones
+        cam = K if hfov is None else hfov_intrinsics(img.shape[1], img.shape[0], hfov)
+        depth = predictor.predict(img, K=cam)  # no mask for photos: the gate gets all ones
         write_depth_exr(out / f"{stem}.exr", depth)
         write_png(out / f"{stem}.png", colourize_depth(depth, predictor.encoding.max_depth))
         print(f"{path} -> {out / stem}.exr, .png  (depth {depth.min():.2f}..{depth.max():.2f} m)")

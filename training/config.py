@@ -22,7 +22,11 @@ from typing import Any, Mapping
 
 from synthgen.errors import UsageError
 
+from .camera import default_canonical_focal
+
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
+#: The generator loss terms of ``losses`` (config key).
+LOSS_TERMS = ("l1", "gan", "silog", "grad")
 
 
 @dataclass
@@ -43,11 +47,20 @@ class TrainConfig:
         ``roi_max_depth``.  Pixels beyond it (and sky) are clipped to +1 and masked
         out of the losses.
     depth_encoding : str
-        ``"linear"`` (metres -> [-1, 1] over [0, max_depth]) or ``"log"`` (log depth
-        over [min_depth, max_depth]).
+        ``"linear"`` (metres -> [-1, 1] over [0, max_depth]), ``"log"`` (log depth
+        over [min_depth, max_depth]) or ``"inverse"`` (inverse depth over the same
+        range; :mod:`training.encoding`).
     min_depth : float
-        Metres; lower end of the log encoding (pixels nearer than it are masked out
-        when ``depth_encoding = "log"``).  Unused by the linear encoding.
+        Metres; lower end of the log and inverse encodings (pixels nearer than it
+        are masked out).  Unused by the linear encoding.
+    camera_aware : bool
+        Canonical camera (:mod:`training.camera`): every depth target is scaled by
+        ``canonical_focal / f``, ``f`` the frame's horizontal focal length in the
+        model's input pixels (from the data's K); prediction divides it out again
+        with the K of the image.  The encoding's range is then in canonical metres.
+    canonical_focal : float or None
+        Pixels at the training size S: the focal length of the canonical camera.
+        ``None``: that of a 60 degree horizontal field of view, ``0.5 S / tan 30``.
     flip_horizontal : bool
         Random horizontal flips (p = 0.5) in training.
     flip_vertical : bool
@@ -95,13 +108,34 @@ class TrainConfig:
         (identity by default).  Set by fine-tuning with ``--remap-output affine``
         so that a pre-trained generator predicts the same metres under the new
         depth encoding; not meant to be set by hand.
+    output_map_kind, output_map_min_depth, output_map_max_depth : str, float, float
+        Fixed non-linear map after the affine one: the generator's output is read
+        in this encoding (``""``: none) and re-expressed, differentiably and
+        without clipping, in the run's own (``--remap-output map``, e.g. a log
+        250 m pre-training fine-tuned under NYU's linear 10 m).  Set by
+        fine-tuning; not meant to be set by hand.
 
     Losses
     ------
     gan_mode : str
         ``"vanilla"`` (BCE with logits, as pix2pix) or ``"lsgan"`` (MSE).
+    losses : str
+        The generator's loss terms, joined by ``+``: ``l1`` (ROI-masked L1 on the
+        encoded depth, weight ``lambda_l1``), ``gan`` (the discriminator's; without
+        it D is not trained), ``silog`` (scale-invariant log loss, Eigen et al. 2014,
+        weight ``silog_weight``) and ``grad`` (multi-scale gradient matching of the
+        log depth, MiDaS, weight ``grad_weight``).  ``"l1+gan"``: pix2pix.
     lambda_l1 : float
         Weight of the ROI-masked L1 term in the generator loss.
+    silog_lambda : float
+        The silog variance weight lambda in [0, 1] (0.85 as in BTS / AdaBins; 1 is fully
+        scale invariant, 0 is the RMSE of log depth).
+    silog_weight : float
+        Weight of the silog term (10 as in BTS, whose loss is ``10 sqrt(...)``).
+    grad_weight : float
+        Weight of the gradient-matching term.
+    grad_scales : int
+        Scales of the gradient-matching term (each halves the resolution; MiDaS: 4).
     mask_gan_input : bool
         Replace invalid pixels (outside the ROI) of both the real and the fake
         depth by +1 before the discriminator sees them, so no invalid pixel enters
@@ -160,6 +194,8 @@ class TrainConfig:
     max_depth: float | None = None
     depth_encoding: str = "linear"
     min_depth: float = 0.1
+    camera_aware: bool = False
+    canonical_focal: float | None = None
     flip_horizontal: bool = True
     flip_vertical: bool = False
     temporal_frames: int = 0
@@ -176,9 +212,17 @@ class TrainConfig:
     init_gain: float = 0.02
     output_scale: float = 1.0
     output_shift: float = 0.0
+    output_map_kind: str = ""
+    output_map_min_depth: float = 0.1
+    output_map_max_depth: float = 10.0
     # losses
+    losses: str = "l1+gan"
     gan_mode: str = "vanilla"
     lambda_l1: float = 100.0
+    silog_lambda: float = 0.85
+    silog_weight: float = 10.0
+    grad_weight: float = 5.0
+    grad_scales: int = 4
     mask_gan_input: bool = True
     real_label_smoothing: bool = False
     real_label_low: float = 0.7
@@ -206,13 +250,25 @@ class TrainConfig:
         self.validate()
 
     @property
+    def loss_terms(self) -> tuple[str, ...]:
+        """The terms of :attr:`losses`, in the order given (``"l1+gan"`` -> ``("l1", "gan")``)."""
+        return tuple(t.strip() for t in self.losses.split("+"))
+
+    @property
+    def canonical_focal_px(self) -> float:
+        """:attr:`canonical_focal`, or the 60 degree default ``0.5 size / tan 30`` (pixels at ``size``)."""
+        if self.canonical_focal is not None:
+            return float(self.canonical_focal)
+        return default_canonical_focal(self.size)
+
+    @property
     def total_epochs(self) -> int:
         """``n_epochs + n_epochs_decay``."""
         return self.n_epochs + self.n_epochs_decay
 
     def validate(self) -> None:
         """Raise :class:`UsageError` for out-of-range or inconsistent values."""
-        choices = {"resize_mode": ("squash", "crop"), "depth_encoding": ("linear", "log"),
+        choices = {"resize_mode": ("squash", "crop"), "depth_encoding": ("linear", "log", "inverse"),
                    "norm": ("batch", "instance"), "roi_gate_init": ("box", "normal"),
                    "gan_mode": ("vanilla", "lsgan"), "d_optimizer": ("sgd", "adam"),
                    "device": ("cpu", "cuda", "auto")}
@@ -224,8 +280,11 @@ class TrainConfig:
             raise UsageError(f"config size = {s}: must be a power of two >= 32")
         if self.max_depth is not None and not (math.isfinite(self.max_depth) and self.max_depth > 0):
             raise UsageError(f"config max_depth = {self.max_depth}: must be a positive number of metres")
-        if self.depth_encoding == "log" and not (0 < self.min_depth < (self.max_depth or math.inf)):
-            raise UsageError(f"config min_depth = {self.min_depth}: log encoding needs 0 < min_depth < max_depth")
+        if self.depth_encoding != "linear" and not (0 < self.min_depth < (self.max_depth or math.inf)):
+            raise UsageError(f"config min_depth = {self.min_depth}: {self.depth_encoding} encoding needs "
+                             f"0 < min_depth < max_depth")
+        self._validate_losses()
+        self._validate_camera()
         for name in ("ngf", "ndf", "n_layers_d", "batch_size"):
             if getattr(self, name) < 1:
                 raise UsageError(f"config {name} = {getattr(self, name)}: must be >= 1")
@@ -244,6 +303,37 @@ class TrainConfig:
             raise UsageError("config output_scale must be a positive number and output_shift finite")
         if self.real_label_low > self.real_label_high:
             raise UsageError("config real_label_low must be <= real_label_high")
+
+    def _validate_losses(self) -> None:
+        terms = self.loss_terms
+        bad = [t for t in terms if t not in LOSS_TERMS]
+        if bad:
+            raise UsageError(f"config losses = {self.losses!r}: unknown term {bad[0]!r} "
+                             f"(terms: {', '.join(LOSS_TERMS)}, joined by '+')")
+        if len(set(terms)) != len(terms):
+            raise UsageError(f"config losses = {self.losses!r}: a term is given twice")
+        if not set(terms) - {"gan"}:
+            raise UsageError(f"config losses = {self.losses!r}: needs a depth term (l1, silog or grad), "
+                             f"a GAN alone never sees the depth targets")
+        if not 0.0 <= self.silog_lambda <= 1.0:
+            raise UsageError(f"config silog_lambda = {self.silog_lambda}: must be in [0, 1]")
+        for name in ("lambda_l1", "silog_weight", "grad_weight"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise UsageError(f"config {name} = {v}: must be a finite number >= 0")
+        if self.grad_scales < 1:
+            raise UsageError(f"config grad_scales = {self.grad_scales}: must be >= 1")
+
+    def _validate_camera(self) -> None:
+        f = self.canonical_focal
+        if f is not None and not (math.isfinite(f) and f > 0):
+            raise UsageError(f"config canonical_focal = {f}: must be a positive number of pixels (or omitted)")
+        if self.output_map_kind not in ("", "linear", "log", "inverse"):
+            raise UsageError(f"config output_map_kind = {self.output_map_kind!r}: must be '', linear, log or "
+                             f"inverse")
+        if self.output_map_kind and not (0 < self.output_map_min_depth < self.output_map_max_depth):
+            raise UsageError(f"config output_map_min_depth = {self.output_map_min_depth}: must be in "
+                             f"(0, output_map_max_depth)")
 
     def to_dict(self) -> dict[str, Any]:
         """Plain ``dict`` of the fields (stored in checkpoints)."""

@@ -49,9 +49,16 @@ from .viz import colourize_depth, make_grid, mask_to_rgb, plot_losses
 RESUMABLE_FIELDS = frozenset({"n_epochs", "n_epochs_decay", "checkpoint_every", "save_epoch_freq",
                               "num_workers", "log_every", "n_grid_samples", "device"})
 #: Fields a resumed run always takes from the checkpoint (set by fine-tuning, not by the user).
-CHECKPOINT_FIELDS = frozenset({"output_scale", "output_shift"})
+CHECKPOINT_FIELDS = frozenset({"output_scale", "output_shift", "output_map_kind", "output_map_min_depth",
+                               "output_map_max_depth"})
 
 CSV_COLUMNS = ["epoch", "step", "G_GAN", "G_L1", "D_real", "D_fake", "lr_G", "lr_D"]
+
+
+def csv_columns(loss_names: list[str]) -> list[str]:
+    """:data:`CSV_COLUMNS`, with the further loss columns of a model (``G_silog``, ``G_grad``) before the rates."""
+    extra = [n for n in loss_names if n not in CSV_COLUMNS]
+    return CSV_COLUMNS[:6] + extra + CSV_COLUMNS[6:]
 
 
 @dataclass
@@ -111,22 +118,22 @@ def seed_everything(seed: int) -> None:
 
 # ----------------------------------------------------------------------------- logging
 
-def _reset_csv(path: Path, keep_until_step: int | None) -> None:
+def _reset_csv(path: Path, keep_until_step: int | None, columns: list[str] = CSV_COLUMNS) -> None:
     """Start ``losses.csv`` (header only) or, on resume, drop rows logged after the checkpoint."""
     rows: list[dict[str, str]] = []
     if keep_until_step is not None and path.is_file():
         with open(path, newline="") as f:
             rows = [r for r in csv.DictReader(f) if int(r["step"]) <= keep_until_step]
     buf = io.StringIO()
-    w = csv.DictWriter(buf, CSV_COLUMNS, lineterminator="\n")
+    w = csv.DictWriter(buf, columns, lineterminator="\n")
     w.writeheader()
     w.writerows(rows)
     write_text(path, buf.getvalue())
 
 
-def _append_csv(path: Path, row: dict[str, Any]) -> None:
+def _append_csv(path: Path, row: dict[str, Any], columns: list[str] = CSV_COLUMNS) -> None:
     with open(path, "a", newline="") as f:
-        csv.DictWriter(f, CSV_COLUMNS, lineterminator="\n").writerow(
+        csv.DictWriter(f, columns, lineterminator="\n").writerow(
             {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
 
 
@@ -213,10 +220,13 @@ class _Run:
             self.epoch, self.batch_pos, self.step = (int(start.ckpt[k]) for k in ("epoch", "batch", "step"))
             set_rng_state(start.ckpt["rng"])  # after building the model: its init draws from the RNG
         enc = self.encoding = start.encoding
+        focal = cfg.canonical_focal_px if cfg.camera_aware else None  # canonical-camera targets
         self.train_ds = DepthDataset(source, cfg.size, enc, cfg.resize_mode, cfg.flip_horizontal, cfg.flip_vertical,
-                                     augment=True, seed=cfg.seed, temporal_frames=cfg.temporal_frames)
+                                     augment=True, seed=cfg.seed, temporal_frames=cfg.temporal_frames,
+                                     canonical_focal=focal)
         self.view_ds = DepthDataset(source, cfg.size, enc, cfg.resize_mode, augment=False,
-                                    temporal_frames=cfg.temporal_frames)
+                                    temporal_frames=cfg.temporal_frames, canonical_focal=focal)
+        self.columns = csv_columns(self.model.loss_names)
         self.grid_idx = list(range(min(cfg.n_grid_samples, len(source))))
         self.n_batches = -(-(cfg.samples_per_epoch or len(source)) // cfg.batch_size)
         self.ckpt_path = latest_checkpoint(out)
@@ -229,7 +239,7 @@ class _Run:
         out.mkdir(parents=True, exist_ok=True)
         (out / "checkpoints").mkdir(exist_ok=True)
         (out / "samples").mkdir(exist_ok=True)
-        _reset_csv(self.csv_path, self.step if resume else None)
+        _reset_csv(self.csv_path, self.step if resume else None, self.columns)
         write_json(out / "config.json", json_safe({"config": self.cfg.to_dict(), "encoding": self.encoding.to_dict(),
                                                    "data": str(Path(source.root).resolve()), "data_kind": source.kind,
                                                    "split": getattr(source, "split", None),
@@ -258,7 +268,7 @@ class _Run:
             losses = self.losses = model.get_current_losses()
             if self.step % cfg.log_every == 0:
                 _append_csv(self.csv_path, {"epoch": self.epoch + 1, "step": self.step, **losses,
-                                            **model.learning_rates})
+                                            **model.learning_rates}, self.columns)
             bar.update(1)
             bar.set_postfix(epoch=self.epoch + 1, L1=f"{losses['G_L1']:.3f}", G=f"{losses['G_GAN']:.3f}",
                             D=f"{0.5 * (losses['D_real'] + losses['D_fake']):.3f}", refresh=False)

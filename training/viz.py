@@ -86,9 +86,9 @@ def plot_losses(csv_path: str | os.PathLike, png_path: str | os.PathLike) -> Non
         return
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     for n in names:
-        ax = axes[0] if n.startswith("G_L1") else axes[1]
+        ax = axes[0] if n in ("G_L1", "G_silog", "G_grad") else axes[1]
         ax.plot(steps, series[n], label=n, linewidth=1)
-    axes[0].set_title("generator L1 (x lambda_l1)")
+    axes[0].set_title("generator depth terms (weighted)")
     axes[1].set_title("GAN losses")
     for ax in axes:
         ax.set_xlabel("step")

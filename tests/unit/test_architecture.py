@@ -21,7 +21,7 @@ LAYERS = {
     "synthgen.cli": 7, "synthgen.__main__": 8,
     "synthgen": 2,    # the package face re-exports the dataset reader
     # training/ sits above all of synthgen, in layers of its own (docs/architecture.md)
-    "training.config": 9, "training.encoding": 9, "training.viz": 9,
+    "training.config": 9, "training.encoding": 9, "training.camera": 9, "training.viz": 9,
     "training": 9,    # the package face re-exports config and encoding
     "training.data": 10, "training.model": 10,
     "training.eval": 11,

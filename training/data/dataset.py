@@ -14,9 +14,10 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
+from ..camera import DEFAULT_HFOV_DEG, focal_from_hfov, input_focal, to_canonical
 from ..encoding import DepthEncoding
 from .resize import resize_sample
-from .sample import DepthSample, SampleSource
+from .sample import DepthSample, SampleSource, source_intrinsics
 
 
 def rgb_to_tensor(rgb: np.ndarray) -> torch.Tensor:
@@ -60,6 +61,13 @@ class DepthDataset(Dataset):
         k > 0: also load the k previous frames (``source.previous_rgb``; the
         current frame repeated for sources without sequences) and return the
         stack as ``rgb_in``.  Flips and crops apply to the whole stack.
+    canonical_focal : float, optional
+        A camera-aware model (:mod:`training.camera`): the canonical focal length in
+        pixels at ``size``; every depth target (and ``depth_m``) is scaled by
+        ``canonical_focal / f``, ``f`` the frame's horizontal focal length in input
+        pixels from ``source.intrinsics(i)`` (the default camera,
+        :data:`training.camera.DEFAULT_HFOV_DEG`, for a source without one).
+        None: metric targets, as they are.
 
     Items
     -----
@@ -71,14 +79,14 @@ class DepthDataset(Dataset):
     * ``rgb_in``: (3 (k + 1), S, S) current + k previous frames (only when k > 0)
     * ``depth``: (1, S, S) float32 encoded in [-1, 1]
     * ``mask``: (1, S, S) float32 0/1, valid (ROI) and representable by the encoding
-    * ``depth_m``: (1, S, S) float32 metres (+inf for sky)
+    * ``depth_m``: (1, S, S) float32 metres (+inf for sky; canonical metres for a camera-aware model)
     * ``key``: str, ``index``: int
     """
 
     def __init__(self, source: SampleSource, size: int, encoding: DepthEncoding, resize_mode: str = "squash",
                  flip_horizontal: bool = True, flip_vertical: bool = False, augment: bool = False,
-                 seed: int = 0, temporal_frames: int = 0) -> None:
-        self.source, self.size, self.encoding = source, size, encoding
+                 seed: int = 0, temporal_frames: int = 0, canonical_focal: float | None = None) -> None:
+        self.source, self.size, self.encoding, self.canonical_focal = source, size, encoding, canonical_focal
         self.resize_mode, self.flip_h, self.flip_v = resize_mode, flip_horizontal, flip_vertical
         self.augment, self.seed, self.temporal_frames = augment, seed, temporal_frames
 
@@ -92,11 +100,21 @@ class DepthDataset(Dataset):
             s = s.with_arrays(s.rgb, s.depth, s.valid, self.source.previous_rgb(index, self.temporal_frames))
         return s
 
+    def focal(self, index: int, width: int, height: int) -> float:
+        """The frame's horizontal focal length in input pixels (the default camera's when it has no K)."""
+        K = source_intrinsics(self.source, index)
+        fx = K[0] if K is not None else focal_from_hfov(width, DEFAULT_HFOV_DEG)
+        return input_focal(fx, width, height, self.size, self.resize_mode)
+
     def __getitem__(self, item: int | tuple[int, ...]) -> dict[str, Any]:
         epoch, index, rep = (tuple(item) + (0,))[:3] if isinstance(item, tuple) else (None, item, 0)
         key = [self.seed, epoch, index] + ([rep] if rep else [])  # rep 0: the pre-repetition stream
         rng = np.random.default_rng(key) if (self.augment and epoch is not None) else None
-        s = resize_sample(self.load(index), self.size, self.resize_mode, rng)
+        s = self.load(index)
+        f = self.focal(index, s.depth.shape[1], s.depth.shape[0]) if self.canonical_focal is not None else None
+        s = resize_sample(s, self.size, self.resize_mode, rng)
+        if f is not None:  # crops and flips keep the focal length: the scale is the frame's
+            s = s.with_arrays(s.rgb, to_canonical(s.depth, f, self.canonical_focal), s.valid)
         if rng is not None:
             # Always draw both, so enabling one flip does not change the other's stream.
             fh, fv = rng.random() < 0.5, rng.random() < 0.5

@@ -16,10 +16,8 @@ from synthgen.errors import DataError, UsageError
 
 from .checks import check_split, data_folder
 from .decode import read_depth_file, read_rgb, valid_depth
-from .sample import NYU_MAX_DEPTH, DepthSample, RegisteredSource
+from .sample import NYU_INTRINSICS, NYU_MAX_DEPTH, DepthSample, RegisteredSource
 
-#: NYU colour-camera intrinsics [fx, fy, cx, cy] at 640 x 480 in the *official* orientation.
-NYU_INTRINSICS = (518.86, 519.47, 325.58, 253.74)
 #: 8-bit source step of ``nyu_v2_labeled`` (10 m / 255) and the truncation half-step bias correction.
 NYU_LABELED_STEP_M = 10.0 / 255.0
 NYU_LABELED_BIAS_M = 0.0196

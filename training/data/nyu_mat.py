@@ -19,7 +19,7 @@ from synthgen.errors import DataError, UsageError
 
 from .checks import check_split, data_file
 from .decode import decode_depth, valid_depth
-from .sample import NYU_MAX_DEPTH, DepthSample, RegisteredSource
+from .sample import NYU_INTRINSICS, NYU_MAX_DEPTH, DepthSample, RegisteredSource
 
 
 def _mat_vector(path: Path, key: str) -> np.ndarray:
@@ -132,6 +132,10 @@ class NyuMatSource(RegisteredSource):
     def nyu_indices(self) -> frozenset[int]:
         """The 0-based NYU labeled indices this source holds (for train/test leak checks)."""
         return frozenset(int(i) - 1 for i in self.indices)
+
+    def intrinsics(self, index: int) -> tuple[float, float, float, float]:
+        """[fx, fy, cx, cy] at 640 x 480 (the standard NYU colour camera)."""
+        return NYU_INTRINSICS
 
     def load(self, index: int) -> DepthSample:
         """Image ``indices[index]`` (1-based) with the axes put right."""

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from .checks import SPLITS, check_split
 from .pairs import PairSource
-from .sample import RegisteredSource
+from .sample import NYU_INTRINSICS, RegisteredSource
 
 #: Fixed nyu2_mini split: ids 0-5 train, 6-9 test.
 NYU_MINI_SPLIT = {"train": ("0", "1", "2", "3", "4", "5"), "test": ("6", "7", "8", "9")}
@@ -45,6 +45,10 @@ class NyuMiniSource(PairSource):
         ids = NYU_MINI_SPLIT["train"] + NYU_MINI_SPLIT["test"] if split == "all" else NYU_MINI_SPLIT[split]
         super().__init__(root, "image_{id}.png", "depth_{id}.png", "mm", ids=ids)
         self.split = split
+
+    def intrinsics(self, index: int) -> tuple[float, float, float, float]:
+        """[fx, fy, cx, cy] at 640 x 480 (NYU frames: the standard NYU colour camera)."""
+        return NYU_INTRINSICS
 
     @property
     def nyu_indices(self) -> frozenset[int]:

@@ -18,6 +18,8 @@ from .checks import SPLITS
 
 #: Metres: the default ``max_depth`` of indoor RGB-D data (NYU's 10 m cap).
 NYU_MAX_DEPTH = 10.0
+#: NYU colour-camera intrinsics [fx, fy, cx, cy] at 640 x 480 in the *official* orientation.
+NYU_INTRINSICS = (518.86, 519.47, 325.58, 253.74)
 
 
 @dataclass
@@ -60,7 +62,9 @@ class SampleSource(Protocol):
     split it holds), ``default_max_depth`` (metres, used when the config's
     ``max_depth`` is None; 10 m is assumed without it), ``previous_rgb(index, k)``
     (k previous frames of a sequence, for temporal models; without it the current
-    frame is repeated) and ``nyu_indices`` (the 0-based NYU labeled frames it holds,
+    frame is repeated), ``intrinsics(index)`` (``(fx, fy, cx, cy)`` in pixels at the
+    sample's own size: synthgen meta K, outdoor_lidar's intrinsics.json, NYU's known
+    camera; used by camera-aware models, :mod:`training.camera`) and ``nyu_indices`` (the 0-based NYU labeled frames it holds,
     for :func:`training.data.overlap.check_no_overlap`).
     """
 
@@ -97,3 +101,12 @@ class RegisteredSource:
     def open(cls, path: str | os.PathLike, split: str, **options: Any) -> Any:
         """The source of ``path`` and ``split``; ``options`` (see ``open_source``) it does not use are ignored."""
         return cls(path, split)  # type: ignore[call-arg]
+
+
+def source_intrinsics(source: Any, index: int) -> tuple[float, float, float, float] | None:
+    """``source.intrinsics(index)`` as ``(fx, fy, cx, cy)``, or None when the source has no camera model."""
+    get = getattr(source, "intrinsics", None)
+    if get is None:
+        return None
+    fx, fy, cx, cy = (float(v) for v in get(index))
+    return fx, fy, cx, cy

@@ -50,6 +50,7 @@ class SynthgenSource(RegisteredSource):
         if not self.frames:
             raise UsageError(f"data {root}: the dataset has no completed frame (empty manifest)")
         self._index = {(f.sequence, f.index): i for i, f in enumerate(self.frames)}
+        self._groups: dict[int, str] = {}
 
     kind = "synthgen"
     splits = ("all",)
@@ -115,6 +116,37 @@ class SynthgenSource(RegisteredSource):
         finally:
             frame.release()
 
+    def intrinsics(self, index: int) -> tuple[float, float, float, float]:
+        """[fx, fy, cx, cy] of frame ``index`` at its stored size (the frame's meta ``K``)."""
+        from synthgen.dataset.format import FormatError
+
+        frame = self.frames[index]
+        try:
+            K = frame.K
+        except (FormatError, KeyError) as exc:
+            raise DataError(f"data {self.root}: frame {frame.key}: no readable K ({exc})") from None
+        finally:
+            frame.release()
+        return float(K[0, 0]), float(K[1, 1]), float(K[0, 2]), float(K[1, 2])
+
+    def group(self, index: int) -> str:
+        """The frame's build (meta ``build``, from issue 22's sets on) or else its sequence: the unit of a split."""
+        frame = self.frames[index]
+        seq = frame.sequence
+        if seq not in self._groups:
+            first = self.frames[self._index_of_first(seq)]
+            try:
+                build = first.meta.get("build")
+            except Exception:  # unreadable meta: the sequence is its own group (load() reports the error)
+                build = None
+            finally:
+                first.release()
+            self._groups[seq] = f"build {build}" if build is not None else f"sequence {seq}"
+        return self._groups[seq]
+
+    def _index_of_first(self, sequence: int) -> int:
+        return min(i for (s, _), i in self._index.items() if s == sequence)
+
     def load(self, index: int) -> DepthSample:
         """Read frame ``index``: RGB, depth (metres), valid = ROI pass & finite depth."""
         from synthgen.dataset.format import FormatError
@@ -172,6 +204,16 @@ class MixSource:
     def previous_rgb(self, index: int, k: int) -> list[np.ndarray]:
         j, i = self._locate(index)
         return self.sources[j].previous_rgb(i, k)
+
+    def intrinsics(self, index: int) -> tuple[float, float, float, float]:
+        """:meth:`SynthgenSource.intrinsics` of the dataset frame ``index`` falls into."""
+        j, i = self._locate(index)
+        return self.sources[j].intrinsics(i)
+
+    def group(self, index: int) -> str:
+        """:meth:`SynthgenSource.group`, prefixed with the dataset's position."""
+        j, i = self._locate(index)
+        return f"m{j}/{self.sources[j].group(i)}"
 
     def frame_labels(self, index: int) -> tuple[np.ndarray, dict[str, Any]]:
         """:meth:`SynthgenSource.frame_labels` of the dataset frame ``index`` falls into."""

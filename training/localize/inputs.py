@@ -138,29 +138,11 @@ class FrameSource:
 def intrinsics_from(width: int, height: int, hfov: float | None, K: str | None) -> np.ndarray:
     """(3, 3) ``K`` from ``--hfov DEG`` (centred, square pixels) or ``--K fx,fy,cx,cy``
     (or 9 numbers, or a JSON file)."""
-    from synthgen.core.camera import intrinsics
+    from ..camera import hfov_intrinsics, parse_intrinsics
 
     if (hfov is None) == (K is None):
         raise UsageError("give exactly one of --hfov DEG and --K fx,fy,cx,cy")
-    if hfov is not None:
-        if not 1.0 <= hfov < 179.0:
-            raise UsageError(f"--hfov {hfov}: must be a horizontal field of view in degrees, 1..179")
-        return intrinsics(width, height, 0.5 * width / math.tan(math.radians(hfov) / 2.0))
-    text = Path(K).read_text() if Path(K).is_file() else K
-    try:
-        vals = np.asarray(json.loads(text) if text.strip().startswith(("[", "{")) else
-                          [float(v) for v in text.split(",")], dtype=np.float64)
-    except (ValueError, TypeError, json.JSONDecodeError):
-        raise UsageError(f"--K {K}: expected fx,fy,cx,cy, 9 numbers or a JSON 3x3 matrix") from None
-    if vals.size == 4:
-        fx, fy, cx, cy = vals
-        vals = np.array([[fx, 0, cx], [0, fy, cy], [0, 0, 1]], dtype=np.float64)
-    if vals.size != 9 or not np.all(np.isfinite(vals)):
-        raise UsageError(f"--K {K}: expected fx,fy,cx,cy, 9 numbers or a JSON 3x3 matrix")
-    M = vals.reshape(3, 3)
-    if not (M[0, 0] > 0 and M[1, 1] > 0 and np.allclose(M[2], [0, 0, 1])):
-        raise UsageError(f"--K {K}: not an intrinsic matrix (fx, fy > 0, last row 0 0 1)")
-    return M
+    return hfov_intrinsics(width, height, hfov) if hfov is not None else parse_intrinsics(K)
 
 
 def read_pose(path: str | os.PathLike) -> np.ndarray:

@@ -98,3 +98,15 @@ def peek_config(path: str | os.PathLike) -> TrainConfig:
         ckpt = read_checkpoint(path)
     _check_header(ckpt, path)
     return checkpoint_config(ckpt, path)
+
+
+def checkpoint_camera(ckpt: dict[str, Any], source: str | os.PathLike) -> dict[str, Any]:
+    """``{"aware", "canonical_focal", "size"}`` of a loaded checkpoint (:mod:`training.camera`).
+
+    Checkpoints written before the canonical camera have no ``camera`` entry: they are
+    not camera-aware.
+    """
+    if "camera" in ckpt:
+        return dict(ckpt["camera"])
+    cfg = checkpoint_config(ckpt, source)
+    return {"aware": bool(cfg.camera_aware), "canonical_focal": cfg.canonical_focal_px, "size": cfg.size}

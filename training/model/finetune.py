@@ -14,17 +14,27 @@ The weights of a tanh network cannot be changed to express the remapped output
 ``e' = remap(e)`` exactly (``e' = 2 e + 1`` for 20 m -> 10 m is not a tanh of a
 linear function of the same features).  Two modes:
 
-``affine`` (default)
+``auto`` (default)
+    ``affine`` when the two encodings are of one kind, else ``map``.
+``affine``
     When the remap is affine in ``e`` - linear -> linear (``e' = a e + a - 1``,
-    ``a = Dmax_old / Dmax_new``) or log -> log (affine in log depth) - a fixed
+    ``a = Dmax_old / Dmax_new``), log -> log (affine in log depth) or inverse ->
+    inverse (affine in 1 / depth) - a fixed
     affine map after the tanh, ``e' = a tanh(z) + b`` (config ``output_scale`` /
     ``output_shift``, composed with any earlier one), makes the fine-tuned model
     start by predicting *exactly the same metres* as the pre-trained one.  With
     ``a > 1`` part of the tanh range maps beyond +1 (depths past the new
     Dmax); decoding clips there, and the loss pulls such outputs back.  With
     ``a < 1`` depths beyond the old Dmax stay unreachable until fine-tuning
-    shifts the pre-activations (tanh saturates).  A linear <-> log change is not
-    affine: use ``keep``.
+    shifts the pre-activations (tanh saturates).  A change of kind (log ->
+    linear) is not affine: use ``map``.
+``map``
+    Any encoding to any other (e.g. log over 0.3-250 m -> NYU's linear 10 m): the
+    generator's output keeps its pre-training meaning and a fixed map after it
+    (config ``output_map_*``) decodes it to metres and encodes them again in the
+    new encoding, without clipping (a depth beyond the new max gives more than +1,
+    so the loss still pulls it back).  The fine-tuned model starts by predicting
+    exactly the pre-trained metres within the new range.
 ``keep``
     Weights and output map unchanged: a given output value now means other
     metres (a 10 m prediction of the 20 m model reads as 5 m), and fine-tuning
@@ -35,37 +45,38 @@ Architecture fields (:data:`ARCH_FIELDS`) must match the checkpoint's.
 
 from __future__ import annotations
 
-import math
 import os
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from synthgen.errors import UsageError
 
 from ..config import TrainConfig
-from ..encoding import DepthEncoding
+from ..encoding import DepthEncoding, feature
 from .checkpoints import checkpoint_config, peek_config
 
 #: Config fields that shape the generator's weights; a fine-tuning config must match them.
 ARCH_FIELDS = ("size", "ngf", "norm", "use_roi_mask", "temporal_frames")
 #: Further fields that must match to load the discriminator (``init_discriminator``).
 ARCH_FIELDS_D = ("ndf", "n_layers_d")
-REMAP_MODES = ("affine", "keep")
+REMAP_MODES = ("auto", "affine", "map", "keep")
 
 
 def output_affine(src: DepthEncoding, dst: DepthEncoding) -> tuple[float, float] | None:
     """``(a, b)`` with ``dst.encode(d) == a * src.encode(d) + b`` for every depth both represent.
 
-    None when no such affine map exists (linear <-> log).
+    Each encoding is ``e = 2 (g(d) - g(lower)) / (g(max) - g(lower)) - 1`` with one
+    feature ``g`` per kind (:func:`training.encoding.feature`), so two of one kind are
+    affine in each other.  None when the kinds differ (no affine map exists).
     """
-    if src.kind == "linear" and dst.kind == "linear":
-        a = src.max_depth / dst.max_depth
-        return a, a - 1.0
-    if src.kind == "log" and dst.kind == "log":
-        ls, ld = math.log(src.max_depth / src.min_depth), math.log(dst.max_depth / dst.min_depth)
-        a = ls / ld
-        return a, a - 1.0 + 2.0 * math.log(src.min_depth / dst.min_depth) / ld
-    return None
+    if src.kind != dst.kind:
+        return None
+    g = lambda d: float(feature(src.kind, np.float64(d))) if d > 0 else 0.0  # noqa: E731 (linear: g(0) = 0)
+    span_s, span_d = g(src.max_depth) - g(src.lower), g(dst.max_depth) - g(dst.lower)
+    a = span_s / span_d
+    return a, a - 1.0 + 2.0 * (g(src.lower) - g(dst.lower)) / span_d
 
 
 def finetune_config(cfg: TrainConfig, ckpt: dict[str, Any], encoding: DepthEncoding, mode: str = "affine",
@@ -80,7 +91,7 @@ def finetune_config(cfg: TrainConfig, ckpt: dict[str, Any], encoding: DepthEncod
         The loaded pre-trained checkpoint.
     encoding : DepthEncoding
         The new run's encoding.
-    mode : {"affine", "keep"}
+    mode : {"auto", "affine", "map", "keep"}
     init_discriminator : bool
     source : str
         Name of the checkpoint in messages.
@@ -92,7 +103,7 @@ def finetune_config(cfg: TrainConfig, ckpt: dict[str, Any], encoding: DepthEncod
     Raises
     ------
     UsageError
-        Architecture mismatch, unknown mode, or ``affine`` for a non-affine remap.
+        Architecture mismatch, unknown mode, or ``affine`` for a change of kind.
     """
     if mode not in REMAP_MODES:
         raise UsageError(f"--remap-output {mode!r}: must be one of {', '.join(REMAP_MODES)}")
@@ -104,20 +115,34 @@ def finetune_config(cfg: TrainConfig, ckpt: dict[str, Any], encoding: DepthEncod
         raise UsageError(f"--init-from {source}: the architecture differs in {', '.join(diff)}")
     if init_discriminator and "netD" not in ckpt:
         raise UsageError(f"--init-discriminator: {source} holds no discriminator")
+    # what netG's (affine-mapped) output means: the pre-training encoding, or its own output map's source
     src_enc = DepthEncoding.from_dict(ckpt["encoding"])
+    raw = (DepthEncoding(old.output_map_kind, old.output_map_max_depth, old.output_map_min_depth)
+           if old.output_map_kind else src_enc)
+    ab = output_affine(raw, encoding)
+    if mode == "auto":
+        mode = "affine" if ab is not None else "map"
+    changes: dict[str, Any] = {"output_scale": old.output_scale, "output_shift": old.output_shift,
+                               "output_map_kind": old.output_map_kind,
+                               "output_map_min_depth": old.output_map_min_depth,
+                               "output_map_max_depth": old.output_map_max_depth}
     if mode == "affine":
-        ab = output_affine(src_enc, encoding)
         if ab is None:
-            raise UsageError(f"--remap-output affine: {src_enc.kind} -> {encoding.kind} encoding is not affine; "
-                             f"use --remap-output keep")
+            raise UsageError(f"--remap-output affine: {raw.kind} -> {encoding.kind} encoding is not affine; "
+                             f"use --remap-output map (or auto)")
         a, b = ab
-        scale, shift = a * old.output_scale, a * old.output_shift + b
-    else:
-        scale, shift = old.output_scale, old.output_shift
-    cfg = cfg.replace(output_scale=float(scale), output_shift=float(shift))
+        changes.update(output_scale=a * old.output_scale, output_shift=a * old.output_shift + b,
+                       output_map_kind="", output_map_min_depth=0.1, output_map_max_depth=10.0)
+    elif mode == "map":
+        changes.update(output_map_kind=raw.kind, output_map_min_depth=raw.min_depth,
+                       output_map_max_depth=raw.max_depth)
+    cfg = cfg.replace(**{k: (float(v) if isinstance(v, (int, float)) else v) for k, v in changes.items()})
     info = {"init_from": str(source), "remap_output": mode, "init_discriminator": bool(init_discriminator),
             "source_encoding": src_enc.to_dict(), "encoding": encoding.to_dict(),
             "output_scale": cfg.output_scale, "output_shift": cfg.output_shift,
+            "output_map": cfg.output_map_kind and DepthEncoding(cfg.output_map_kind, cfg.output_map_max_depth,
+                                                                cfg.output_map_min_depth).to_dict(),
+            "camera_aware": cfg.camera_aware, "source_camera_aware": old.camera_aware,
             "freeze_encoder_epochs": cfg.freeze_encoder_epochs}
     return cfg, info
 
@@ -133,10 +158,10 @@ def base_config_from(checkpoint: str | os.PathLike, **overrides: Any) -> TrainCo
     """The pre-training config as the base of a fine-tuning config.
 
     ``max_depth`` is reset to None (the new data's default, e.g. 10 m for NYU),
-    ``freeze_encoder_epochs`` to 0 and the output map to the identity (it is set
+    ``freeze_encoder_epochs`` to 0 and the output maps to the identity (they are set
     again by :func:`finetune_config`); ``overrides`` apply last.
     """
     changes: dict[str, Any] = {"max_depth": None, "freeze_encoder_epochs": 0, "output_scale": 1.0,
-                               "output_shift": 0.0}
+                               "output_shift": 0.0, "output_map_kind": ""}
     changes.update(overrides)
     return peek_config(Path(checkpoint)).replace(**changes)

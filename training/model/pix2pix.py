@@ -5,10 +5,15 @@
 read checkpoints (the file handling is :mod:`training.model.checkpoints`).  Unlike the
 original it takes a typed :class:`TrainConfig`.
 
-Losses (pix2pix):
+Losses (pix2pix, config ``losses = "l1+gan"``):
 
 * G: ``GAN(D(A, G(A)), real) + lambda_l1 * L1_roi(G(A), B)``
 * D: ``0.5 * (GAN(D(A, B), real_label) + GAN(D(A, G(A)), 0))``
+
+``losses`` may add or replace terms: ``silog_weight * silog`` and ``grad_weight *
+grad`` (:mod:`training.model.losses`); without ``gan`` the discriminator is neither
+trained nor used (the G_GAN / D_* columns stay 0), without ``l1`` the L1 term is
+still logged (G_L1) but not optimised.
 
 ``L1_roi`` averages over the mask's pixels only, so invalid pixels (sky, beyond
 ``max_depth``) never contribute.  With ``mask_gan_input`` the invalid pixels of
@@ -26,8 +31,10 @@ from torch import nn
 from synthgen.errors import UsageError
 
 from ..config import TrainConfig
+from ..camera import camera_record
 from ..encoding import DepthEncoding
 from .checkpoints import CHECKPOINT_FORMAT, CHECKPOINT_VERSION, checkpoint_config, read_checkpoint, save_checkpoint
+from .losses import gradient_matching_loss, silog_loss
 from .networks import NLayerDiscriminator, UnetGenerator
 
 
@@ -92,11 +99,18 @@ class Pix2PixModel:
     """
 
     loss_names = ["G_GAN", "G_L1", "D_real", "D_fake"]
+    #: Further loss columns, present when their term is in ``losses``.
+    extra_loss_names = {"silog": "G_silog", "grad": "G_grad"}
     visual_names = ["real_A", "real_B", "fake_B", "mask"]
 
     def __init__(self, cfg: TrainConfig, encoding: DepthEncoding, is_train: bool = True) -> None:
         self.cfg, self.encoding, self.is_train = cfg, encoding, is_train
         self.device = resolve_device(cfg.device)
+        self.terms = cfg.loss_terms
+        self.loss_names = list(Pix2PixModel.loss_names) + [n for t, n in self.extra_loss_names.items()
+                                                           if t in self.terms]
+        self.output_map = (DepthEncoding(cfg.output_map_kind, cfg.output_map_max_depth, cfg.output_map_min_depth)
+                           if cfg.output_map_kind else None)
         self.in_channels = 3 * (1 + cfg.temporal_frames)
         self.netG = UnetGenerator(cfg.size, self.in_channels, 1, cfg.ngf, cfg.norm, cfg.dropout,
                                   cfg.n_dropout_blocks, cfg.use_roi_mask, cfg.roi_gate_init, cfg.init_gain,
@@ -158,9 +172,20 @@ class Pix2PixModel:
         for p in self.netG.encoder_parameters():
             p.requires_grad_(flag)
 
+    def generate(self, x: torch.Tensor, gate: torch.Tensor | None) -> torch.Tensor:
+        """G's output in this model's encoding: ``netG``, then the fine-tuning output map when set.
+
+        The map (config ``output_map_*``) reads netG's output in the pre-training
+        encoding and re-expresses the same metres in :attr:`encoding`, unclipped.
+        """
+        e = self.netG(x, gate)
+        if self.output_map is None:
+            return e
+        return self.encoding.encode_unclipped(self.output_map.decode(e))
+
     def forward(self) -> None:
         """``fake_B = G(input_A, gate)`` (``input_A``: the current frame, or the temporal stack)."""
-        self.fake_B = self.netG(self.input_A, self.gate)
+        self.fake_B = self.generate(self.input_A, self.gate)
 
     def _for_d(self, depth: torch.Tensor) -> torch.Tensor:
         # Invalid pixels become +1 ("far") in real and fake alike: D cannot use them.
@@ -184,20 +209,33 @@ class Pix2PixModel:
         self.loss_D.backward()
 
     def backward_G(self) -> None:
-        """G loss: fool D + lambda_l1 * ROI-masked L1."""
-        pred_fake = self.netD(self.real_A, self._for_d(self.fake_B), self.gate)
-        self.loss_G_GAN = self.criterionGAN(pred_fake, 1.0)
-        self.loss_G_L1 = masked_l1(self.fake_B, self.real_B, self.mask) * self.cfg.lambda_l1
-        self.loss_G = self.loss_G_GAN + self.loss_G_L1
+        """G loss: the terms of ``losses`` (pix2pix: fool D + lambda_l1 * ROI-masked L1)."""
+        cfg, terms = self.cfg, self.terms
+        self.loss_G_L1 = masked_l1(self.fake_B, self.real_B, self.mask) * cfg.lambda_l1
+        loss = self.loss_G_L1 if "l1" in terms else self.fake_B.sum() * 0.0
+        if "gan" in terms:
+            pred_fake = self.netD(self.real_A, self._for_d(self.fake_B), self.gate)
+            self.loss_G_GAN = self.criterionGAN(pred_fake, 1.0)
+            loss = loss + self.loss_G_GAN
+        if "silog" in terms:
+            self.loss_G_silog = silog_loss(self.fake_B, self.real_B, self.mask, self.encoding,
+                                           cfg.silog_lambda) * cfg.silog_weight
+            loss = loss + self.loss_G_silog
+        if "grad" in terms:
+            self.loss_G_grad = gradient_matching_loss(self.fake_B, self.real_B, self.mask, self.encoding,
+                                                      cfg.grad_scales) * cfg.grad_weight
+            loss = loss + self.loss_G_grad
+        self.loss_G = loss
         self.loss_G.backward()
 
     def optimize_parameters(self) -> None:
-        """One training step: forward, update D, then update G."""
+        """One training step: forward, update D (when ``gan`` is a term), then update G."""
         self.forward()
-        self.set_requires_grad(self.netD, True)
-        self.optimizer_D.zero_grad(set_to_none=True)
-        self.backward_D()
-        self.optimizer_D.step()
+        if "gan" in self.terms:
+            self.set_requires_grad(self.netD, True)
+            self.optimizer_D.zero_grad(set_to_none=True)
+            self.backward_D()
+            self.optimizer_D.step()
         self.set_requires_grad(self.netD, False)  # D is fixed while G steps
         self.optimizer_G.zero_grad(set_to_none=True)
         self.backward_G()
@@ -248,7 +286,7 @@ class Pix2PixModel:
         was_training = self.netG.training
         self.netG.eval()
         try:
-            return self.netG(self.stack_input(rgb.to(self.device)), None if gate is None else gate.to(self.device))
+            return self.generate(self.stack_input(rgb.to(self.device)), None if gate is None else gate.to(self.device))
         finally:
             self.netG.train(was_training)
 
@@ -257,6 +295,8 @@ class Pix2PixModel:
         """Everything needed to rebuild and continue the model (not the loop counters)."""
         state: dict[str, Any] = {"format": CHECKPOINT_FORMAT, "version": CHECKPOINT_VERSION,
                                  "config": self.cfg.to_dict(), "encoding": self.encoding.to_dict(),
+                                 "camera": camera_record(self.cfg.camera_aware, self.cfg.canonical_focal_px,
+                                                         self.cfg.size),
                                  "netG": self.netG.state_dict()}
         if self.is_train:
             state |= {"netD": self.netD.state_dict(),
