@@ -15,8 +15,9 @@ and cropped) to S x S, so ``f = fx S / W`` (squash) or ``fx S / min(W, H)`` (cro
 When nothing is known about a camera, :data:`DEFAULT_HFOV_DEG` is assumed: the
 canonical camera's own field of view, so an unknown camera is read as canonical.
 
-numpy only; the transform is computed in float64 and cast back, so
-``from_canonical(to_canonical(d))`` returns ``d`` bit for bit (float32 input).
+numpy only.  Both directions return float64, so a float32 depth map taken to
+canonical metres and back, ``from_canonical(to_canonical(d)).astype(np.float32)``,
+is ``d`` bit for bit (the float64 error is far below float32's half step).
 """
 
 from __future__ import annotations
@@ -65,8 +66,7 @@ def input_focal(fx: float, width: int, height: int, size: int, resize_mode: str 
 
 
 def _scaled(depth: np.ndarray, factor: float) -> np.ndarray:
-    d = np.asarray(depth)
-    return (d.astype(np.float64) * factor).astype(d.dtype if d.dtype.kind == "f" else np.float32)
+    return np.asarray(depth, dtype=np.float64) * factor
 
 
 def to_canonical(depth_m: np.ndarray, f_input: float, f_canonical: float) -> np.ndarray:
@@ -78,12 +78,16 @@ def to_canonical(depth_m: np.ndarray, f_input: float, f_canonical: float) -> np.
         Depth of a frame whose horizontal focal length is ``f_input`` (input pixels).
     f_input, f_canonical : float
         Pixels at the model's input size.
+
+    Returns
+    -------
+    ndarray, float64, same shape.
     """
     return _scaled(depth_m, float(f_canonical) / float(f_input))
 
 
 def from_canonical(depth_c: np.ndarray, f_input: float, f_canonical: float) -> np.ndarray:
-    """Inverse of :func:`to_canonical`: canonical metres -> metres of the camera with ``f_input``."""
+    """Inverse of :func:`to_canonical`: canonical metres -> metres of the camera with ``f_input`` (float64)."""
     return _scaled(depth_c, float(f_input) / float(f_canonical))
 
 

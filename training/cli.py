@@ -366,12 +366,18 @@ def add_experiment_args(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
                         "outdated evaluations from the saved checkpoints, aggregate what is finished")
     p.add_argument("--reevaluate", action="store_true",
                    help="with --resume: recompute every evaluation from the saved checkpoints")
-    p.add_argument("--budget", choices=("tiny", "small", "medium", "full"), default="small",
+    p.add_argument("--budget", choices=("tiny", "small", "medium", "large", "full"), default="small",
                    help="tiny: seconds (tests); small: nyu2_mini-sized, < 90 min for 5 arms x 2 seeds on a 2-core "
                         "CPU; medium: <= 15 min per arm and seed at 128 px on the 2-core CPU (NYU 795/654); "
-                        "full: GPU, 256 px")
+                        "large: <= 60 min of pre-training per arm and seed on the 2-core CPU, for a 10,000-view "
+                        "set; full: GPU, 256 px")
+    p.add_argument("--views", type=int, default=None, metavar="N",
+                   help="pre-train on N views of each synthetic set, taken by whole builds (sequences for sets "
+                        "without builds) in a seeded order: one point of the data-scaling curve (default: all)")
     p.add_argument("--seeds", type=int, default=3, help="number of seeds (0, 1, ...; default 3)")
-    p.add_argument("--arms", default="abcde", help="subset of arms to run, e.g. 'ab' (default abcde; all: abcdefghi)")
+    p.add_argument("--arms", default="abcde",
+                   help="subset of arms to run, e.g. 'ab' (default abcde; all: abcdefghijkl; the recipe arms: j old "
+                        "recipe, k new recipe, l new recipe without the camera, with b: bjkl)")
     p.add_argument("--bootstrap", type=int, default=2000, help="bootstrap resamples for the 95%% CIs (default 2000)")
     p.add_argument("--eigen-crop", action="store_true", help="evaluate inside the scaled NYU Eigen crop")
     p.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")

@@ -75,3 +75,20 @@ def test_bad_folders(tmp_path):
     fmt.write_json(tmp_path / fmt.DATASET_FILE, fmt.dataset_header({}, 20.0))
     with pytest.raises(UsageError, match="no completed frame"):
         SynthgenSource(tmp_path)
+
+
+def test_subsample_views_takes_whole_sequences(fake_data8):
+    from synthgen.errors import UsageError
+    from training.data.subset import subsample_views
+    from training.data.synthgen import SynthgenSource
+
+    src = SynthgenSource(fake_data8)
+    groups = {src.group(i) for i in range(len(src))}
+    assert groups == {"sequence 0", "sequence 1"}  # no build in meta: a sequence is a group
+    sub = subsample_views(src, 4)
+    assert len(sub) == 4 and sub.n_groups == 1 and len({src.group(i) for i in sub.indices}) == 1
+    assert sub.intrinsics(0) == src.intrinsics(sub.indices[0])
+    assert subsample_views(src, 5).n_groups == 2 and len(subsample_views(src, 5)) == 5
+    assert subsample_views(src, 4).indices == sub.indices  # seeded
+    with pytest.raises(UsageError, match="--views 9: the pre-training set"):
+        subsample_views(src, 9)

@@ -231,3 +231,38 @@ def test_held_out_presets_expand_a_mix():
         ["plaza", "station_square"]
     assert "station_square" in _presets_of({"scene": "mix"})
     assert _presets_of({"scene": "indoor_room"}) == ["indoor_room"]
+
+
+def test_transfer_recipe_arms_and_views(exp_data, tmp_path, capsys):
+    """The old recipe (j), the new one (k) and the new one without the camera (l), with b, on 4 views."""
+    out = tmp_path / "run"
+    assert main(_argv(exp_data, out, "--seeds", "1", "--arms", "bjkl", "--views", "4",
+                      "--zero-shot", str(exp_data / "outdoor_lidar"))) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert list(res["arms"]) == list("bjkl")
+    assert res["views"] == {"n": 4, "groups": {"outdoor": 1}}  # 8 frames in 2 sequences: one whole sequence
+
+    def cfg(arm, phase):
+        return json.loads((out / "arms" / arm / "seed0" / phase / "config.json").read_text())
+
+    assert cfg("j", "pretrain")["encoding"] == {"kind": "linear", "max_depth": 20.0, "min_depth": 0.1}
+    for arm in "bkl":
+        assert cfg(arm, "pretrain")["encoding"] == {"kind": "log", "max_depth": 250.0, "min_depth": 0.3}
+        assert cfg(arm, "pretrain")["n_samples"] == 4
+    assert cfg("k", "pretrain")["config"]["camera_aware"] and not cfg("l", "pretrain")["config"]["camera_aware"]
+    assert cfg("k", "finetune")["config"]["camera_aware"]
+    assert cfg("k", "pretrain")["config"]["losses"] == "l1+gan+silog+grad"
+    assert cfg("j", "finetune")["config"]["losses"] == "l1+gan"
+    # log 250 m -> NYU's linear 10 m through the exact output map; linear 20 m -> 10 m stays affine
+    assert cfg("b", "finetune")["finetune"]["remap_output"] == "map"
+    assert cfg("j", "finetune")["finetune"]["remap_output"] == "affine"
+    one = res["contrasts"]["eval"]["none"]
+    assert one["k"]["ref"] == "l" and one["l"]["ref"] == "b" and one["j"]["ref"] == "b"
+    assert one["k-j"]["arm"] == "k" and one["k-j"]["ref"] == "j"
+    md = (out / "results.md").read_text()
+    assert "| (k) vs (j) (the new recipe against the old one, on the same data)" in md
+    assert "4 views per pre-training set, by whole builds (outdoor: 1 groups)" in md
+    zs = json.loads((out / "arms" / "k" / "seed0" / "evals" / "pre_zs_outdoor_lidar.json").read_text())
+    assert zs["settings"]["camera"]["aware"] is True
+    assert main(_argv(exp_data, tmp_path / "bad", "--views", "99")) == 2
+    assert "--views 99: the pre-training set" in capsys.readouterr().err

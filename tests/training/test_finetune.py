@@ -175,3 +175,35 @@ def test_evaluate_feeds_the_gate_the_training_mask(fake_data, tmp_path):
     assert 0 < seen[0].sum() < s.valid.sum()
     evaluate(pred, src, "ones", progress=False, limit=1)
     assert seen[1] is None
+
+
+def test_inverse_encodings_are_affine_in_each_other():
+    s, d = DepthEncoding("inverse", 250.0, 0.3), DepthEncoding("inverse", 10.0, 0.5)
+    a, b = output_affine(s, d)
+    depth = np.linspace(0.5, 10.0, 40)
+    np.testing.assert_allclose(a * s.encode(depth) + b, d.encode(depth), atol=1e-5)
+
+
+def test_map_remap_log_250_to_linear_10_predicts_the_same_metres(fake_data8, tmp_path):
+    """Any encoding to any other: log 0.3-250 m pre-training, NYU's linear 10 m fine-tuning."""
+    pre = train(_cfg(depth_encoding="log", min_depth=0.3, max_depth=250.0), open_source(fake_data8),
+                tmp_path / "pre", progress=False).checkpoint
+    ckpt = read_checkpoint(pre)
+    old, _ = Pix2PixModel.load(pre)
+    enc = DepthEncoding("linear", 10.0)
+    with pytest.raises(UsageError, match="not affine; use --remap-output map"):
+        finetune_config(_cfg(max_depth=10.0), ckpt, enc, "affine")
+    cfg, info = finetune_config(_cfg(max_depth=10.0), ckpt, enc, "auto")
+    assert info["remap_output"] == "map" and cfg.output_map_kind == "log"
+    assert (cfg.output_map_min_depth, cfg.output_map_max_depth) == (0.3, 250.0)
+    new = Pix2PixModel(cfg, enc)
+    load_pretrained(new, ckpt)
+    x = torch.rand(2, 3, 32, 32) * 2 - 1
+    want = old.encoding.decode(old.predict_encoded(x))
+    raw = new.predict_encoded(x)  # unclipped: beyond 10 m it exceeds +1, so the loss can pull it back
+    torch.testing.assert_close(enc.decode(raw), want.clamp(max=10.0), atol=1e-4, rtol=1e-5)
+    torch.testing.assert_close((raw + 1) * 5.0, want, atol=1e-3, rtol=1e-5)
+    # fine-tuning through the map trains, and the map survives in the checkpoint
+    r = train(_cfg(max_depth=10.0), open_source(fake_data8), tmp_path / "ft", init_from=pre,
+              remap_output="auto", progress=False)
+    assert read_checkpoint(r.checkpoint)["config"]["output_map_kind"] == "log"

@@ -114,7 +114,7 @@ class DepthDataset(Dataset):
         f = self.focal(index, s.depth.shape[1], s.depth.shape[0]) if self.canonical_focal is not None else None
         s = resize_sample(s, self.size, self.resize_mode, rng)
         if f is not None:  # crops and flips keep the focal length: the scale is the frame's
-            s = s.with_arrays(s.rgb, to_canonical(s.depth, f, self.canonical_focal), s.valid)
+            s = s.with_arrays(s.rgb, to_canonical(s.depth, f, self.canonical_focal).astype(np.float32), s.valid)
         if rng is not None:
             # Always draw both, so enabling one flip does not change the other's stream.
             fh, fv = rng.random() < 0.5, rng.random() < 0.5

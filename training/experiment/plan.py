@@ -29,17 +29,44 @@ ARMS: dict[str, dict[str, Any]] = {
     "h": {"label": "clean camera synth -> real", "pretrain": "clean", "use_roi_mask": False,
           "temporal_frames": 0},
     "i": {"label": "cctv camera synth -> real", "pretrain": "cctv", "use_roi_mask": False, "temporal_frames": 0},
+    "j": {"label": "old recipe: linear 20 m, L1+GAN", "pretrain": "outdoor", "use_roi_mask": False,
+          "temporal_frames": 0, "recipe": "old"},
+    "k": {"label": "new recipe: log 250 m, +silog+grad, camera", "pretrain": "outdoor", "use_roi_mask": False,
+          "temporal_frames": 0, "recipe": "new", "camera": True},
+    "l": {"label": "new recipe without the camera", "pretrain": "outdoor", "use_roi_mask": False,
+          "temporal_frames": 0, "recipe": "new"},
+}
+#: Recipes of the pre-trained arms (an arm's ``recipe``, default ``"default"``): the pre-training depth
+#: encoding and, per phase, the generator's loss terms (config ``losses``).  ``old``: the thesis'
+#: pix2pix as the experiment ran it before issue 23 (linear to 20 m, L1 + GAN).  ``default``: the
+#: experiment's default since then, log depth over 0.3-250 m (CCTV people are at 5-60 m, the ROI
+#: reaches 200 m), L1 + GAN.  ``new``: that encoding with the geometric losses added in both phases.
+#: An arm's ``camera`` (default False) makes both phases camera-aware (:mod:`training.camera`).
+#: Fine-tuning always uses the real data's linear encoding (10 m for NYU), reached with
+#: ``--remap-output auto`` (an exact output map for log -> linear).
+RECIPES: dict[str, dict[str, Any]] = {
+    "old": {"encoding": {"depth_encoding": "linear", "max_depth": 20.0},
+            "pretrain_losses": "l1+gan", "finetune_losses": "l1+gan"},
+    "default": {"encoding": {"depth_encoding": "log", "min_depth": 0.3, "max_depth": 250.0},
+                "pretrain_losses": "l1+gan", "finetune_losses": "l1+gan"},
+    "new": {"encoding": {"depth_encoding": "log", "min_depth": 0.3, "max_depth": 250.0},
+            "pretrain_losses": "l1+gan+silog+grad", "finetune_losses": "l1+gan+silog+grad"},
 }
 #: One change at a time: arm -> (the arms it is compared with, the first one finished is used; the
 #: change).  Compared like the arms against (a): paired, on the same images.  (b) stands in for (g)
 #: anny people and (i) the cctv camera when those are not run: right when ``--synthetic`` is the
 #: same render as the ablation's, with anny people and the cctv camera (synthgen's defaults).
-CONTRASTS: dict[str, tuple[tuple[str, ...], str]] = {
+CONTRASTS: dict[str, tuple[Any, ...]] = {
     "c": (("b",), "the ROI gate"),
     "d": (("b",), "the temporal generator"),
     "e": (("b",), "indoor-preset data instead of the mix"),
     "f": (("g", "b"), "primitive instead of anny people"),
     "h": (("i", "b"), "the clean pinhole instead of the cctv camera"),
+    "j": (("b",), "the old encoding (linear 20 m) instead of log 0.3-250 m"),
+    "l": (("b",), "the silog + gradient-matching losses"),
+    "k": (("l",), "the canonical camera"),
+    # not one change: the recipes compared whole (a key other than an arm names the arm third)
+    "k-j": (("j",), "the new recipe against the old one, on the same data", "k"),
 }
 #: ``--synthetic-ablation NAME=PATH`` names (the pretrain keys of arms f-i).
 ABLATIONS = ("primitive", "anny", "clean", "cctv")
@@ -73,6 +100,15 @@ BUDGETS: dict[str, dict[str, Any]] = {
                "pretrain": {"batch_size": 4, "samples_per_epoch": 1000, "n_epochs": 2, "n_epochs_decay": 1},
                "finetune": {"batch_size": 4, "samples_per_epoch": 0, "n_epochs": 4, "n_epochs_decay": 2,
                             "freeze_encoder_epochs": 1}},
+    # <= 60 min of pre-training per arm and seed on the 2-core CPU, for the >= 10,000-view set of issue 22:
+    # the cpu128 model (as medium) and LARGE_STEPS steps at batch 4 (docs/training.md, "Budgets", has the
+    # measurement); fine-tuning as medium (NYU 795: 6 epochs)
+    "large": {"model": {"size": 128, "ngf": 32, "ndf": 32, "n_layers_d": 3, "dropout": 0.0, "lr_g": 1e-3,
+                        "device": "cpu"},
+              "temporal_frames": 2,
+              "pretrain": {"batch_size": 4, "samples_per_epoch": 10000, "n_epochs": 2, "n_epochs_decay": 1},
+              "finetune": {"batch_size": 4, "samples_per_epoch": 0, "n_epochs": 4, "n_epochs_decay": 2,
+                           "freeze_encoder_epochs": 1}},
     # a GPU: pix2pix at 256 px, ngf = ndf = 64, batch 1, lr 2e-4, dropout 0.5
     "full": {"model": {"size": 256, "ngf": 64, "ndf": 64, "n_layers_d": 3, "dropout": 0.5, "lr_g": 2e-4,
                        "device": "auto"},
@@ -82,12 +118,10 @@ BUDGETS: dict[str, dict[str, Any]] = {
                           "freeze_encoder_epochs": 2}},
 }
 
-#: Encoding max_depth (metres) of the pre-training runs.  Outdoor: pixels beyond 20 m are out of
-#: the loss (median synthgen outdoor depth is ~9 m, 74 % of pixels are nearer than 20 m);
-#: indoor: 10 m like NYU.  Fine-tuning uses the real data's default (10 m for NYU);
-#: --remap-output affine carries 20 m -> 10 m over exactly.
-PRETRAIN_MAX_DEPTH = {"outdoor": 20.0, "indoor": 10.0, "primitive": 20.0, "anny": 20.0, "clean": 20.0,
-                      "cctv": 20.0}
+#: The pre-training encoding of each recipe and data key (:data:`RECIPES`; the indoor preset
+#: shares it, so (e) against (b) changes the data only).  Fine-tuning uses the real data's
+#: default (linear, 10 m for NYU).
+PRETRAIN_ENCODING = {name: r["encoding"] for name, r in RECIPES.items()}
 REAL_MAX_DEPTH = 10.0
 TABLE_METRICS = ("abs_rel", "rmse", "rmse_log", "log10", "sq_rel", "silog", "delta1", "delta2", "delta3")
 KEY_METRICS = ("abs_rel", "rmse", "delta1")
@@ -133,6 +167,8 @@ class Plan:
     resume: bool = False
     reevaluate: bool = False
     n_bootstrap: int = N_BOOTSTRAP
+    #: ``--views N``: ``{"n": N, "groups": {data key: builds (or sequences) used}}``; None: every view.
+    views: dict[str, Any] | None = None
 
 
 # ----------------------------------------------------------------------------- validation
@@ -163,7 +199,8 @@ def training_settings(plan: Plan) -> dict[str, Any]:
     """What the training runs depend on (``experiment.json``; must match on ``--resume``)."""
     return {"budget": plan.budget, "budget_settings": BUDGETS[plan.budget], "real": str(plan.real.resolve()),
             "real_kind": plan.real_kind, "real_train_n": len(plan.real_train), "real_max_depth": plan.real_max_depth,
-            "synthetic": plan.synth_paths, "pretrain_max_depth": PRETRAIN_MAX_DEPTH}
+            "synthetic": plan.synth_paths, "pretrain_encoding": PRETRAIN_ENCODING, "recipes": RECIPES,
+            "views": None if plan.views is None else plan.views["n"]}
 
 
 def plan_from_args(args: argparse.Namespace) -> Plan:
@@ -230,6 +267,7 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
                             f"no --synthetic-ablation {key}=PATH given")
     if not arms:
         raise UsageError(f"--arms {args.arms!r}: no arm has its data ({'; '.join(skipped.values())})")
+    views = _subsample(synth, getattr(args, "views", None))
     kind = args.real_kind if args.real_kind != "auto" else detect_kind(args.real)
     if kind == "synthgen":
         raise UsageError(f"--real {args.real}: is a synthgen dataset; real RGB-D data is expected")
@@ -279,10 +317,23 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
                 zero_shot=zero_shot, zero_shot_paths=zero_shot_paths, people_test=people_test,
                 people_test_path=None if people_test is None else Path(args.people_test),
                 people_limit=people_limit, resume=resume, reevaluate=bool(getattr(args, "reevaluate", False)),
-                n_bootstrap=int(n_boot))
+                n_bootstrap=int(n_boot), views=views)
     if resume and (out / "experiment.json").is_file():
         _check_resume(plan)
     return plan
+
+
+def _subsample(synth: dict[str, Any], n_views: int | None) -> dict[str, Any] | None:
+    """``--views N``: every pre-training source cut to N views by whole builds, in place (seeded)."""
+    from ..data.subset import subsample_views
+
+    if n_views is None:
+        return None
+    groups: dict[str, int] = {}
+    for key in list(synth):
+        synth[key] = subsample_views(synth[key], n_views)
+        groups[key] = synth[key].n_groups
+    return {"n": int(n_views), "groups": groups}
 
 
 def _check_resume(plan: Plan) -> None:
@@ -293,7 +344,7 @@ def _check_resume(plan: Plan) -> None:
         raise UsageError(f"--resume: {plan.out / 'experiment.json'} is not readable ({exc})") from None
     now = json.loads(json.dumps(training_settings(plan)))
     for key in ("budget", "budget_settings", "real", "real_kind", "real_train_n", "real_max_depth",
-                "pretrain_max_depth"):
+                "pretrain_encoding", "recipes", "views"):
         if saved.get(key) != now.get(key):
             raise UsageError(f"--resume: {key} differs from the finished runs in {plan.out} "
                              f"({saved.get(key)!r} there, {now.get(key)!r} now)")

@@ -13,7 +13,7 @@ import numpy as np
 
 
 from .plan import (ALIGNS, ARMS, BOOTSTRAP_SEED, CI_METRICS, CONTRASTS, EVAL_VERSION, KEY_METRICS,
-                   N_SAMPLE_IMAGES, PRETRAIN_MAX_DEPTH, REAL_MAX_DEPTH, TABLE_METRICS, Plan, _fmt_s)
+                   N_SAMPLE_IMAGES, PRETRAIN_ENCODING, REAL_MAX_DEPTH, TABLE_METRICS, Plan, _fmt_s)
 
 
 def _predictions(ckpt: Path, source: Any, device: str | None, size: tuple[int, int],
@@ -123,12 +123,13 @@ def aggregate(plan: Plan, runs: dict[str, dict[str, Any]], summary: dict[str, An
                             for align in ALIGNS}
         # one change at a time: fine-tuned and pre-trained alike
         for align in ALIGNS:
-            for arm, (refs, change) in CONTRASTS.items():
+            for cid, (refs, change, *named) in CONTRASTS.items():
+                arm = named[0] if named else cid
                 ref = next((r for r in refs if r in arms), None)
                 cmp = _paired(runs, arms, arm, ref, name, align, nb) if arm in arms and ref else None
                 if cmp:
-                    contrasts.setdefault(name, {}).setdefault(align, {})[arm] = {"ref": ref, "change": change,
-                                                                                 **cmp}
+                    contrasts.setdefault(name, {}).setdefault(align, {})[cid] = {"arm": arm, "ref": ref,
+                                                                                 "change": change, **cmp}
     for arm, c in paired.get("eval", {}).get("none", {}).items():
         comparisons[arm] = {k: c[k] for k in KEY_METRICS}
     d = {"synthetic": plan.synth_paths, "real": str(plan.real), "real_kind": plan.real_kind,
@@ -150,8 +151,15 @@ def aggregate(plan: Plan, runs: dict[str, dict[str, Any]], summary: dict[str, An
                            "aligns": list(ALIGNS), "bootstrap": {"resamples": plan.n_bootstrap,
                                                                  "seed": BOOTSTRAP_SEED, "level": 0.95},
                            "eval_version": EVAL_VERSION},
-            "pretrain_max_depth": PRETRAIN_MAX_DEPTH, "arms": arms, "comparisons_vs_a": comparisons,
+            "pretrain_encoding": PRETRAIN_ENCODING, "views": plan.views, "arms": arms, "comparisons_vs_a": comparisons,
             "paired_vs_a": paired, "contrasts": contrasts}
+
+
+def _views_text(views: dict[str, Any] | None) -> str:
+    if not views:
+        return "all views of the pre-training set"
+    return (f"{views['n']} views per pre-training set, by whole builds "
+            f"({', '.join(f'{k}: {v} groups' for k, v in views['groups'].items())})")
 
 
 def _paired(runs: dict[str, dict[str, Any]], arms: dict[str, Any], arm: str, ref: str, name: str, align: str,
@@ -307,7 +315,8 @@ def _paired_table(results: dict[str, Any], name: str, align: str, key: str = "pa
                          else f"{x['diff']:+.3f}{ci} within CI")
         change = f" ({c['change']})" if "change" in c else ""
         seeds = f"{c['n_seeds']} seed{'s' if c['n_seeds'] != 1 else ''}"
-        lines.append(f"| ({arm}) vs ({c.get('ref', 'a')}){change}, {seeds} | " + " | ".join(cells) + " |")
+        lines.append(f"| ({c.get('arm', arm)}) vs ({c.get('ref', 'a')}){change}, {seeds} | " + " | ".join(cells)
+                     + " |")
     return lines
 
 
@@ -318,7 +327,7 @@ def _beyond_sentences(results: dict[str, Any], key: str = "paired_vs_a") -> list
             for arm, c in comp.items():
                 for k in KEY_METRICS:
                     if c[k]["verdict"] != "within CI":
-                        out.append(f"({arm}) {c[k]['verdict']} than ({c.get('ref', 'a')}) in {k} on {name} "
+                        out.append(f"({c.get('arm', arm)}) {c[k]['verdict']} than ({c.get('ref', 'a')}) in {k} on {name} "
                                    f"({align}): {c[k]['diff']:+.3f}, 95 % CI [{c[k]['ci95'][0]:+.3f}, "
                                    f"{c[k]['ci95'][1]:+.3f}]"
                                    f"{'; also beyond the seed spread' if c[k]['beyond_seed_spread'] else ''}")
@@ -446,13 +455,13 @@ def results_markdown(results: dict[str, Any]) -> str:
     lines += ["## Budget", "",
               f"* model: {json.dumps(b['model'])}; temporal arm (d): k = {b['temporal_frames (arm d)']} previous frames",
               f"* pre-training: {b['pretrain']['steps']} steps (batch {b['pretrain']['batch_size']}, "
-              f"{b['pretrain']['epochs']} epochs of {b['pretrain']['samples_per_epoch'] or 'all'} samples), encoding "
-              f"max depth {results['pretrain_max_depth']}",
+              f"{b['pretrain']['epochs']} epochs of {b['pretrain']['samples_per_epoch'] or 'all'} samples), "
+              f"{_views_text(results.get('views'))}; encodings by recipe {json.dumps(results['pretrain_encoding'])}",
               f"* fine-tuning: {b['finetune']['steps']} steps (batch {b['finetune']['batch_size']}, "
               f"{b['finetune']['epochs']} epochs of {b['finetune']['samples_per_epoch'] or 'all'} samples), max depth "
               f"{ev['max_depth']:g} m, encoder frozen for the first {b['finetune']['freeze_encoder_epochs']} "
               f"epoch(s) in the pre-trained arms, new optimizers, discriminator re-initialised, "
-              f"output remap `affine`",
+              f"output remap `auto` (affine for linear -> linear, the exact output map for log -> linear)",
               "", "Mean wall time per arm and seed:", "",
               "| arm | pre-training | fine-tuning | evaluation | total |", "|---|---|---|---|---|"]
     for arm, e in results["arms"].items():

@@ -14,6 +14,15 @@ f  data ablation: primitive (box) people (``--synthetic-ablation primitive=PATH`
 g  data ablation: anny people (``--synthetic-ablation anny=PATH``), as b
 h  data ablation: clean pinhole camera (``--synthetic-ablation clean=PATH``), as b
 i  data ablation: cctv camera effects (``--synthetic-ablation cctv=PATH``), as b
+j  the old recipe (the thesis' pix2pix as run before issue 23): linear depth to 20 m, L1 + GAN, no camera
+k  the new recipe: log depth over 0.3-250 m, L1 + GAN + silog + gradient matching in both phases,
+   camera-aware (the canonical camera, :mod:`training.camera`)
+l  the new recipe without the camera
+
+Arms b-i pre-train with the experiment's default encoding, log depth over 0.3-250 m
+(:data:`training.experiment.plan.RECIPES`), and L1 + GAN.  ``--views N`` cuts every
+pre-training set to N views by whole builds (sequences until the sets carry builds),
+for the data-scaling curve: one experiment folder per size.
 
 An arm whose data is not given is skipped with a note.  Every arm gets the same
 fine-tuning budget (steps, batch, learning rate, schedule); the pre-trained arms
@@ -67,30 +76,38 @@ from typing import Any
 
 from synthgen.errors import UsageError
 
-from .plan import (ALIGNS, ARMS, BUDGETS, EVAL_VERSION, PEOPLE_ALIGNS, PRETRAIN_MAX_DEPTH, REAL_MAX_DEPTH, Plan,
-                   _fmt_s, plan_from_args, training_settings)
+from .plan import (ALIGNS, ARMS, BUDGETS, EVAL_VERSION, PEOPLE_ALIGNS, REAL_MAX_DEPTH, RECIPES, Plan, _fmt_s,
+                   plan_from_args, training_settings)
 from .report import aggregate, results_markdown, results_table, write_plots
 
 # ----------------------------------------------------------------------------- configs
 
 def arm_configs(budget: str, arm: str, seed: int, device: str | None = None,
                 real_max_depth: float = REAL_MAX_DEPTH) -> tuple[Any, Any]:
-    """``(pretrain_config or None, finetune_config)`` of one arm and seed."""
+    """``(pretrain_config or None, finetune_config)`` of one arm and seed.
+
+    The pre-trained arms take their encoding and per-phase losses from their recipe
+    (:data:`training.experiment.plan.RECIPES`); arm (a) trains pix2pix (L1 + GAN) from scratch.
+    """
     from ..config import load_config
 
     b = BUDGETS[budget]
     spec = ARMS[arm]
+    recipe = RECIPES[spec.get("recipe", "default")]
     k = b["temporal_frames"] if spec["temporal_frames"] is None else spec["temporal_frames"]
     common = dict(b["model"], use_roi_mask=spec["use_roi_mask"], temporal_frames=k, seed=seed, save_epoch_freq=0,
-                  log_every=1, n_grid_samples=2, checkpoint_every=0)
+                  log_every=1, n_grid_samples=2, checkpoint_every=0, camera_aware=bool(spec.get("camera", False)))
     if device is not None:
         common["device"] = device
     pre = None
     if spec["pretrain"] is not None:
-        pre = load_config("default", **common, **b["pretrain"], max_depth=PRETRAIN_MAX_DEPTH[spec["pretrain"]])
+        pre = load_config("default", **common, **b["pretrain"], **recipe["encoding"],
+                          losses=recipe["pretrain_losses"])
     ft = dict(b["finetune"])
     if spec["pretrain"] is None:
         ft["freeze_encoder_epochs"] = 0  # nothing to protect in a random encoder
+    else:
+        ft["losses"] = recipe["finetune_losses"]
     fine = load_config("default", **common, **ft, max_depth=real_max_depth)
     return pre, fine
 
@@ -238,7 +255,8 @@ def _check_finished_configs(plan: Plan) -> None:
                 done = _phase_done(base / phase) if cfg is not None else None
                 if done is None:
                     continue
-                ignore = {"device", "num_workers", "output_scale", "output_shift"}
+                ignore = {"device", "num_workers", "output_scale", "output_shift", "output_map_kind",
+                          "output_map_min_depth", "output_map_max_depth"}
                 saved = {k: v for k, v in done.get("config", {}).items() if k not in ignore}
                 now = {k: v for k, v in json.loads(json.dumps(cfg.to_dict())).items() if k not in ignore}
                 if saved != now:
@@ -301,7 +319,7 @@ def run_transfer(plan: Plan, log: Any = print) -> dict[str, Any]:
                 log(f"{tag}: fine-tuning on real ({len(plan.real_train)} images)"
                     f"{' from the pre-trained generator' if init else ' from scratch'}...")
                 d = _train_phase(ft_cfg, plan.real_train, base / "finetune", init_from=init,
-                                 remap_output="affine")
+                                 remap_output="auto")
                 log(f"    fine-tuned in {_fmt_s(d['seconds'])} ({d['steps']} steps)")
                 trained = True
             _run_evals(plan, arm, base, log)

@@ -242,8 +242,8 @@ class Pix2PixModel:
         self.optimizer_G.step()
 
     def update_learning_rate(self) -> None:
-        """Advance the per-epoch schedulers (call once at the end of each epoch)."""
-        for s in self.schedulers:
+        """Advance the per-epoch schedulers (call once at the end of each epoch; D's only when it trains)."""
+        for s in self.schedulers[:1] if "gan" not in self.terms else self.schedulers:
             s.step()
 
     @property
