@@ -101,12 +101,13 @@ BUDGETS: dict[str, dict[str, Any]] = {
                "finetune": {"batch_size": 4, "samples_per_epoch": 0, "n_epochs": 4, "n_epochs_decay": 2,
                             "freeze_encoder_epochs": 1}},
     # <= 60 min of pre-training per arm and seed on the 2-core CPU, for the >= 10,000-view set of issue 22:
-    # the cpu128 model (as medium) and LARGE_STEPS steps at batch 4 (docs/training.md, "Budgets", has the
-    # measurement); fine-tuning as medium (NYU 795: 6 epochs)
+    # the cpu128 model (as medium), 3 x 3600 samples (2700 steps at batch 4, about one pass over 10,000
+    # views).  benchmarks/pretrain_budget.py measured 0.46-1.20 s per step (arm k, 640 x 480 frames, data
+    # loading 6-8 %) on the shared 2-core CPU: 21-54 min (docs/training.md, "Budgets").  Fine-tuning as medium
     "large": {"model": {"size": 128, "ngf": 32, "ndf": 32, "n_layers_d": 3, "dropout": 0.0, "lr_g": 1e-3,
                         "device": "cpu"},
               "temporal_frames": 2,
-              "pretrain": {"batch_size": 4, "samples_per_epoch": 10000, "n_epochs": 2, "n_epochs_decay": 1},
+              "pretrain": {"batch_size": 4, "samples_per_epoch": 3600, "n_epochs": 2, "n_epochs_decay": 1},
               "finetune": {"batch_size": 4, "samples_per_epoch": 0, "n_epochs": 4, "n_epochs_decay": 2,
                            "freeze_encoder_epochs": 1}},
     # a GPU: pix2pix at 256 px, ngf = ndf = 64, batch 1, lr 2e-4, dropout 0.5
