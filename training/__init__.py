@@ -1,7 +1,7 @@
 """Depth cGAN training for synthgen datasets: pix2pix with ROI attention masks.
 
 Importing ``training`` (and ``training.config``, ``training.cli``,
-``training.encoding``, ``training.eval.metrics``, ``training.eval.people``,
+``training.encoding``, ``training.camera``, ``training.eval.metrics``, ``training.eval.people``,
 ``training.model.checkpoints``, ``training.model.finetune`` and the numpy-only
 modules of ``training.data``) does not import torch; ``training.model.networks``,
 ``training.model.pix2pix``, ``training.data.dataset``, ``training.train``,
@@ -10,9 +10,10 @@ modules of ``training.data``) does not import torch; ``training.model.networks``
 Layers (bottom to top; a module imports only from its own layer or lower ones,
 ``data`` and ``model`` never from each other; see docs/architecture.md)
 ---------------------------------------------------------------------------
-config, encoding, viz  TrainConfig and the TOML loader; DepthEncoding (metres <-> [-1, 1]); pictures
+config, encoding, camera, viz  TrainConfig and the TOML loader; DepthEncoding (metres <-> [-1, 1]);
+             the canonical camera (camera-aware depth); pictures
 data/        the data kinds (registry: one module per source), DepthSample, DepthDataset
-model/       networks, Pix2PixModel, checkpoint files, fine-tuning surgery (--init-from)
+model/       networks, Pix2PixModel, loss terms, checkpoint files, fine-tuning surgery (--init-from)
 eval/        depth metrics and bootstrap CIs, people-level errors, Predictor and evaluate
 train        the resumable training loop (also fine-tuning)
 experiment/  the transfer-learning experiment: plan, run, report

@@ -79,7 +79,8 @@ class DepthEncoding:
         if not (math.isfinite(self.max_depth) and self.max_depth > 0):
             raise ValueError(f"max_depth {self.max_depth}: must be a positive finite number")
         if self.kind != "linear" and not 0 < self.min_depth < self.max_depth:
-            raise ValueError(f"{self.kind} encoding needs 0 < min_depth < max_depth, got {self.min_depth}, {self.max_depth}")
+            raise ValueError(f"{self.kind} encoding needs 0 < min_depth < max_depth, "
+                             f"got {self.min_depth}, {self.max_depth}")
 
     @property
     def lower(self) -> float:

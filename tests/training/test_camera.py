@@ -125,6 +125,13 @@ def test_camera_aware_checkpoint_inverts_with_the_image_k(fake_data8, tmp_path, 
     np.testing.assert_allclose(d_narrow / d_wide, narrow[0, 0] / wide[0, 0], rtol=1e-5)
     np.testing.assert_allclose(p.predict(rgb), p.predict(rgb, K=hfov_intrinsics(64, 48, DEFAULT_HFOV_DEG)),
                                rtol=1e-6)
+    # the people-v1 evaluator hands each frame's K to a camera-aware predictor
+    from types import SimpleNamespace
+
+    from training.eval.people_eval import model_method
+
+    got = model_method("m", p).depth(rgb, SimpleNamespace(K=narrow), None)
+    np.testing.assert_array_equal(got, d_narrow)
     img = tmp_path / "a.png"
     cv2.imwrite(str(img), rgb)
     assert main(["predict", "--checkpoint", str(ckpt), str(img), "--out", str(tmp_path / "p"), "--hfov", "30"]) == 0

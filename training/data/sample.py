@@ -64,8 +64,8 @@ class SampleSource(Protocol):
     (k previous frames of a sequence, for temporal models; without it the current
     frame is repeated), ``intrinsics(index)`` (``(fx, fy, cx, cy)`` in pixels at the
     sample's own size: synthgen meta K, outdoor_lidar's intrinsics.json, NYU's known
-    camera; used by camera-aware models, :mod:`training.camera`) and ``nyu_indices`` (the 0-based NYU labeled frames it holds,
-    for :func:`training.data.overlap.check_no_overlap`).
+    camera; used by camera-aware models, :mod:`training.camera`) and ``nyu_indices``
+    (the 0-based NYU labeled frames it holds, for :func:`training.data.overlap.check_no_overlap`).
     """
 
     kind: str

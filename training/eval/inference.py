@@ -165,7 +165,8 @@ def evaluate(predictor: Predictor, source: SampleSource, mask_mode: str = "roi",
         # the gate gets what it got in training: valid AND representable by the encoding
         gate = (s.valid & predictor.encoding.valid(s.depth)) if mask_mode == "roi" else None
         if aware:
-            pred = predictor.predict(s.rgb, gate, K=frame_intrinsics(source, i, s.rgb.shape[1], s.rgb.shape[0], K, hfov))
+            cam = frame_intrinsics(source, i, s.rgb.shape[1], s.rgb.shape[0], K, hfov)
+            pred = predictor.predict(s.rgb, gate, K=cam)
         else:
             pred = predictor.predict(s.rgb, gate)
         key = s.key or str(i)
@@ -181,8 +182,8 @@ def evaluate(predictor: Predictor, source: SampleSource, mask_mode: str = "roi",
            "settings": {"mask": mask_mode, "eigen_crop": eigen_crop, "median_scaling": aligns[0] == "median",
                         "align": aligns, "min_depth": min_depth, "max_depth": max_depth, "size": predictor.size,
                         "encoding": predictor.encoding.to_dict(), "epoch": predictor.epoch,
-                        "camera": getattr(predictor, "camera", {"aware": False}) | {"K": None if K is None else np.asarray(K).tolist(),
-                                                      "hfov": hfov}}}
+                        "camera": getattr(predictor, "camera", {"aware": False})
+                        | {"K": None if K is None else np.asarray(K).tolist(), "hfov": hfov}}}
     if people:
         from .people import summarize_people
 
