@@ -144,7 +144,7 @@ def _add_camera_args(parser: argparse.ArgumentParser, data: str) -> None:
     g = parser.add_argument_group("camera (camera-aware models; see docs/training.md)")
     g.add_argument("--hfov", type=float, default=None, metavar="DEG",
                    help=f"horizontal field of view of the camera, degrees (centred, square pixels); default: "
-                        f"{data}, else {DEFAULT_HFOV_DEG:g} degrees")
+                        f"{data}{', else ' if data else ''}{DEFAULT_HFOV_DEG:g} degrees (the default canonical camera)")
     g.add_argument("--K", default=None, metavar="FX,FY,CX,CY",
                    help="intrinsics in the images' pixels: fx,fy,cx,cy, 9 numbers, or a JSON file (3x3)")
 
@@ -286,7 +286,7 @@ def add_predict_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
     parser.add_argument("images", nargs="+", help="input images (any size; any format OpenCV reads)")
     parser.add_argument("--out", required=True, help="output folder: NAME.exr (metres, channel Z) + NAME.png")
     parser.add_argument("--device", default=None, choices=("cpu", "cuda", "auto"), help="override the device")
-    _add_camera_args(parser, "none known")
+    _add_camera_args(parser, "")
     return parser
 
 
