@@ -214,7 +214,28 @@ def _check_meta(meta: Any, sequence: int, frame: int, context: dict[str, Any],
     if not isinstance(people, list) or not all(isinstance(p, dict) and "id" in p for p in people):
         add("meta", "people is not a list of objects with an id")
         people = None
+    if people is not None:
+        _check_heads(meta, people, shape, add)
     return meta, shape, people
+
+
+def _check_heads(meta: dict[str, Any], people: list[dict[str, Any]], shape: tuple[int, int] | None,
+                 add: _Add) -> None:
+    """Crowd-counting labels: each ``head`` is ``[u, v, visibility]``, a visible one inside the
+    image, and ``visible_heads`` counts the visible ones."""
+    heads = [p["head"] for p in people if "head" in p]
+    if not heads and "visible_heads" not in meta:
+        return
+    if not _joints_ok(heads):
+        add("meta", "people[].head is not [u, v, visible|occluded|outside|self_occluded]")
+        return
+    visible = [h for h in heads if h[2] == "visible"]
+    if shape is not None:
+        outside = [h for h in visible if not (-0.5 <= h[0] < shape[1] - 0.5 and -0.5 <= h[1] < shape[0] - 0.5)]
+        if outside:
+            add("meta", f"{len(outside)} visible head points outside the image")
+    if meta.get("visible_heads") != len(visible):
+        add("meta", f"visible_heads {meta.get('visible_heads')!r}, but {len(visible)} head points are visible")
 
 
 def _finite_array(value: Any, shape: tuple[int, ...]) -> bool:

@@ -15,6 +15,8 @@ TORSO_CENTRE_HEIGHT = 0.62
 #: A joint is visible when its pixel shows its own person no further than this
 #: in front of the joint (joints sit inside the body; limbs and torso are thinner).
 JOINT_DEPTH_TOLERANCE = 0.35
+#: The joint whose pixel is a person's crowd-counting head point (``people[].head``).
+HEAD_JOINT = "head"
 #: Skinned (anny) bodies: a joint whose pixel shows its own person more than this in front of
 #: it is hidden by the person's own body ("self_occluded"); closer is the surface over the joint.
 SELF_OCCLUSION_TOLERANCE = 0.15
@@ -103,7 +105,8 @@ def people_annotations(scene, frame: int, instance: np.ndarray, depth: np.ndarra
     visible mask, exclusive upper bounds, or None), ``visible_pixels``; and when
     the posed ``geometry`` (list of :class:`synthgen.scene.model.PersonGeometry`, same
     order as ``scene.people``) is given: ``unoccluded_pixels``,
-    ``visible_fraction``, ``truncated``, ``joints_3d`` and ``joints_2d``.
+    ``visible_fraction``, ``truncated``, ``joints_3d``, ``joints_2d`` and ``head``
+    (``joints_2d["head"]``: the crowd-counting head point ``[u, v, visibility]``).
 
     ``instance`` and ``depth`` are the passes as stored.  With a ``lens``
     (:class:`synthgen.render.cameras.lens.LensWarp`, ``--camera cctv``) they are the
@@ -147,6 +150,7 @@ def people_annotations(scene, frame: int, instance: np.ndarray, depth: np.ndarra
                                        SELF_OCCLUSION_TOLERANCE if skinned else None)
             entry["joints_3d"] = j3
             entry["joints_2d"] = j2
+            entry["head"] = j2[HEAD_JOINT]   # the crowd-counting head point: [u, v, visibility]
             if skinned:
                 entry["bbox_amodal"] = amodal_box(geometry[k].vertices, K, T, instance.shape, lens)
         if person.body:
@@ -185,6 +189,11 @@ def amodal_box(vertices: np.ndarray, K: np.ndarray, world_to_camera: np.ndarray,
     return [int(x0), int(y0), int(x1), int(y1)]
 
 
+def visible_heads(people: list[dict[str, Any]]) -> int:
+    """The crowd count of a frame: people whose head point (``head``) is ``"visible"``."""
+    return sum(1 for p in people if p.get("head") is not None and p["head"][2] == "visible")
+
+
 def frame_metadata(scene, sequence: int, frame: int, people: list[dict[str, Any]], dist=None,
                    camera_effects: dict[str, Any] | None = None) -> dict[str, Any]:
     """The ``meta/FFFFFF.json`` content of one frame.
@@ -214,6 +223,8 @@ def frame_metadata(scene, sequence: int, frame: int, people: list[dict[str, Any]
         "scene": scene.preset.name,
         "people": people,
     })
+    if any("head" in p for p in people):
+        meta["visible_heads"] = visible_heads(people)
     if camera_effects is not None:
         meta["camera_effects"] = camera_effects
     return meta

@@ -45,6 +45,8 @@ EXPORTERS: dict[str, Exporter] = {e.name: e for e in (
     Exporter("mot", "synthgen.tools.exports.mot", "MOTChallenge gt.txt + seqinfo.ini per sequence"),
     Exporter("people", "synthgen.tools.exports.people",
              "people-v1 JSON: person boxes with metric centres, images and depth (docs/format.md)"),
+    Exporter("density", "synthgen.tools.exports.density",
+             "crowd counting: ShanghaiTech/GCC head points and Gaussian density maps (.npy; .h5 with h5py)"),
 )}
 
 
