@@ -21,7 +21,7 @@ sky and ROI passes are derived from depth by :mod:`synthgen.dataset.format`.
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -55,6 +55,9 @@ class RenderSettings:
         themselves (benchmarks): the Cycles RGB samples, denoising, bounces and adaptive threshold.
     device : synthgen.backends.devices.DeviceChoice or None
         The Cycles compute devices (:func:`synthgen.backends.devices.select_device`); None = the CPU.
+    passes : frozenset of str
+        Extra ground-truth passes to render besides depth, instance and semantic
+        (:data:`EXTRA_PASSES`); each lands in :attr:`RenderResult.extra` under its name.
     """
 
     width: int
@@ -63,12 +66,22 @@ class RenderSettings:
     threads: int = 0
     quality: str | Quality = DEFAULT_QUALITY
     device: DeviceChoice | None = None
+    passes: frozenset = frozenset()
 
     def rgb_quality(self) -> Quality:
         """The RGB settings: :attr:`quality`'s, with :attr:`samples` when given."""
         if isinstance(self.quality, Quality):
             return self.quality.with_samples(self.samples)
         return get_quality(self.quality, self.samples)
+
+
+#: Extra ground-truth passes a backend renders when :attr:`RenderSettings.passes` names them
+#: (in :attr:`RenderResult.extra`, the same single unfiltered sample as depth):
+#:
+#: * ``normal``: (H, W, 3) float32, the unit surface normal in OpenCV camera axes (x right,
+#:   y down, z forward), turned towards the camera (smooth-shaded on people, flat elsewhere);
+#:   0 where there is no surface (sky).
+EXTRA_PASSES: tuple[str, ...] = ("normal",)
 
 
 @dataclass
@@ -79,6 +92,7 @@ class RenderResult:
     depth: np.ndarray
     instance: np.ndarray
     semantic: np.ndarray
+    extra: dict = field(default_factory=dict)
 
 
 class Backend(Protocol):

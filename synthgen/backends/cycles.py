@@ -163,6 +163,37 @@ def _set_colors(mesh, colors: np.ndarray) -> None:
     attr.data.foreach_set("color_srgb", (np.asarray(colors, dtype=np.float32) / 255.0).ravel())
 
 
+#: The view-layer AOVs of the ``normal`` pass: world-space smooth shading normal and true
+#: (geometric) normal of every surface.
+NORMAL_AOVS = ("synthgen_normal", "synthgen_true_normal")
+
+
+def _add_normal_aovs(s) -> None:
+    """Write every material's shading normal (Geometry > Normal, never bent by a Bump node as
+    Cycles' Normal pass is) and true normal (Geometry > True Normal) into :data:`NORMAL_AOVS`.
+
+    Blender shades meshes without a ``sharp_face`` attribute smooth, static ones included; the
+    pass takes the smooth normal on people only and the true normal elsewhere (a smooth
+    normal averaged across a building's corner is no surface's normal)."""
+    layer = s.view_layers[0]
+    for name in NORMAL_AOVS:
+        if name not in layer.aovs:
+            aov = layer.aovs.add()
+            aov.name = name
+            aov.type = "COLOR"
+    for material in bpy.data.materials:
+        if material.node_tree is None:
+            continue
+        nodes, links = material.node_tree.nodes, material.node_tree.links
+        if any(n.bl_idname == "ShaderNodeOutputAOV" and n.aov_name == NORMAL_AOVS[0] for n in nodes):
+            continue
+        geometry = nodes.new("ShaderNodeNewGeometry")
+        for name, socket in zip(NORMAL_AOVS, ("Normal", "True Normal")):
+            out = nodes.new("ShaderNodeOutputAOV")
+            out.aov_name = name
+            links.new(geometry.outputs[socket], out.inputs["Color"])
+
+
 class CyclesBackend:
     """Render scenes with Cycles (see the module docstring)."""
 
@@ -233,6 +264,9 @@ class CyclesBackend:
         self._index_instance = np.asarray(instance, dtype=np.uint16)
         self._index_semantic = np.asarray(semantic, dtype=np.uint8)
         self._camera(s, scene.camera)
+        self._R = np.asarray(scene.camera.world_to_camera, dtype=np.float64)[:3, :3]
+        if "normal" in self.settings.passes and self.cycles_ground_truth:
+            _add_normal_aovs(s)
         self._world(s, scene)
         for k, light in enumerate(environment.lights):
             if light.night_only and scene.sun_elevation > 2.0:
@@ -396,11 +430,11 @@ class CyclesBackend:
         with _quiet():   # Cycles probes GPU libraries (and logs about it) on first use of settings
             rgb = self._render_rgb(s)
             if self._truth is not None:
-                depth, instance, semantic = self._truth.result()
+                depth, instance, semantic, extra = self._truth.result()
             else:
                 self._without_motion(s)
-                depth, instance, semantic = self._render_ground_truth(s)
-        return RenderResult(rgb=rgb, depth=depth, instance=instance, semantic=semantic)
+                depth, instance, semantic, extra = self._render_ground_truth(s)
+        return RenderResult(rgb=rgb, depth=depth, instance=instance, semantic=semantic, extra=extra)
 
     def _without_motion(self, s) -> None:
         """After a blurred RGB render: motion blur off, and the people re-synced, so Cycles drops
@@ -411,8 +445,9 @@ class CyclesBackend:
         for mesh in self._person_meshes.values():
             mesh.update()
 
-    def render_ground_truth(self, people) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Pose the people and render only depth, instance and semantic, here."""
+    def render_ground_truth(self, people) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+        """Pose the people and render only the ground truth, here: depth, instance, semantic and
+        the extra passes (a dict, see :data:`synthgen.backends.EXTRA_PASSES`)."""
         self.pose(people)
         with _quiet():
             return self._render_ground_truth(bpy.context.scene)
@@ -484,9 +519,9 @@ class CyclesBackend:
         settings.color_depth = "32"
         settings.exr_codec = "NONE"   # read back at once from RAM: compressing only costs time
 
-    def _render_ground_truth(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Depth (+inf = sky), instance and semantic from one unfiltered sample per pixel
-        (rendered on this process's device: the CPU ground-truth process calls it)."""
+    def _render_ground_truth(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+        """Depth (+inf = sky), instance, semantic and the extra passes from one unfiltered sample
+        per pixel (rendered on this process's device: the CPU ground-truth process calls it)."""
         import OpenEXR
 
         self._ground_truth_settings(s)
@@ -500,7 +535,24 @@ class CyclesBackend:
         sky = index <= 0
         depth = np.where(sky | (depth >= _CYCLES_NO_HIT), np.inf, depth).astype(np.float32)
         index = np.clip(index, 0, len(self._index_instance) - 1)
-        return depth, self._index_instance[index], self._index_semantic[index]
+        instance = self._index_instance[index]
+        extra = {}
+        if "normal" in self.settings.passes:
+            extra["normal"] = self._camera_normals(channels, layer, instance > 0, sky)
+        return depth, instance, self._index_semantic[index], extra
+
+    def _camera_normals(self, channels: dict, layer: str, person: np.ndarray, sky: np.ndarray) -> np.ndarray:
+        """(H, W, 3) float32 unit normals in OpenCV camera axes from the world-space normal AOVs
+        (Cycles turns the normals of a back-facing hit towards the ray): the smooth shading
+        normal on ``person`` pixels, the true normal elsewhere; 0 for ``sky``."""
+        smooth, true = (np.asarray(channels[f"{layer}.{name}"], dtype=np.float64)[..., :3]   # OpenEXR groups R, G, B
+                        for name in NORMAL_AOVS)
+        cam = np.where(person[..., None], smooth, true) @ self._R.T
+        length = np.linalg.norm(cam, axis=-1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cam = np.where(length > 0, cam / length, 0.0)
+        cam[sky] = 0.0
+        return cam.astype(np.float32)
 
     def close(self) -> None:
         """Clear Blender's data, stop the ground-truth process and remove the temporary folder."""

@@ -34,7 +34,8 @@ class CyclesRasterBackend(CyclesBackend):
         depth / instance / semantic of the frame instant."""
         rgb = self.render_rgb(people, velocities)
         truth = self._raster.render(people)
-        return RenderResult(rgb=rgb, depth=truth.depth, instance=truth.instance, semantic=truth.semantic)
+        return RenderResult(rgb=rgb, depth=truth.depth, instance=truth.instance, semantic=truth.semantic,
+                            extra=truth.extra)
 
     def close(self) -> None:
         try:

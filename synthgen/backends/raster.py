@@ -89,15 +89,20 @@ _VERTEX_SHADER = """
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec4 color;      // sRGB vertex colour; alpha = 1 for emissive
 layout(location = 2) in uint label;      // instance | semantic << 16
+layout(location = 3) in vec3 normal;      // world vertex normal of a smooth surface; 0 = flat
 uniform mat4 view;                        // world -> OpenCV camera axes
 uniform mat4 projection;                  // OpenCV camera -> clip (reversed z, infinite far)
 out float cam_z;
 out vec3 world;
 out vec4 albedo;
+out vec3 cam_pos;
+out vec3 cam_normal;
 flat out uint vlabel;
 void main() {
     vec4 cam = view * vec4(position, 1.0);
     cam_z = cam.z;
+    cam_pos = cam.xyz;
+    cam_normal = mat3(view) * normal;
     world = position;
     albedo = color;
     vlabel = label;
@@ -110,7 +115,12 @@ _FRAGMENT_SHADER = """
 in float cam_z;
 in vec3 world;
 in vec4 albedo;
+in vec3 cam_pos;
+in vec3 cam_normal;
 flat in uint vlabel;
+#ifdef NORMAL
+layout(location = 3) out vec4 out_normal;
+#endif
 #ifdef SHADE
 layout(location = 0) out vec4 out_rgb;
 uniform vec3 eye;
@@ -129,6 +139,14 @@ layout(location = 2) out uint out_label;
 void main() {
     out_depth = cam_z;
     out_label = vlabel;
+#ifdef NORMAL
+    // flat surfaces: the plane's normal from screen derivatives, turned towards the camera;
+    // smooth ones (people): the interpolated vertex normal, flipped on a back face (as Cycles does)
+    vec3 surface_n = normalize(cross(dFdx(cam_pos), dFdy(cam_pos)));
+    if (dot(surface_n, cam_pos) > 0.0) surface_n = -surface_n;
+    if (dot(cam_normal, cam_normal) > 1e-12) surface_n = normalize(gl_FrontFacing ? cam_normal : -cam_normal);
+    out_normal = vec4(surface_n, 0.0);
+#endif
 #ifdef SHADE
     vec3 to_eye = eye - world;
     float dist = length(to_eye);
@@ -251,7 +269,8 @@ def _compile(defines: str) -> int:
 
 
 class _Mesh:
-    """One VAO: positions (float32), colours (RGBA8), labels (uint32), triangle indices (uint32).
+    """One VAO: positions (float32), colours (RGBA8), labels (uint32), smooth vertex normals
+    (float32; 0 = flat: the ``normal`` pass takes the plane's), triangle indices (uint32).
 
     The triangles are stored in two blocks, ``closed`` then ``open`` (see
     :func:`closed_faces`); the closed block is drawn with back-face culling.
@@ -262,10 +281,11 @@ class _Mesh:
         self.n_closed, self.n_faces = int(n_closed), len(faces)
         self.vao = GL.glGenVertexArrays(1)
         GL.glBindVertexArray(self.vao)
-        self.buffers = list(GL.glGenBuffers(4))
+        self.buffers = list(GL.glGenBuffers(5))
         usage = GL.GL_DYNAMIC_DRAW if dynamic else GL.GL_STATIC_DRAW
+        normals = np.zeros_like(positions, dtype=np.float32)
         specs = [(positions, 0, 3, GL.GL_FLOAT, usage), (colors, 1, 4, GL.GL_UNSIGNED_BYTE, GL.GL_STATIC_DRAW),
-                 (labels, 2, 1, GL.GL_UNSIGNED_INT, GL.GL_STATIC_DRAW)]
+                 (labels, 2, 1, GL.GL_UNSIGNED_INT, GL.GL_STATIC_DRAW), (normals, 3, 3, GL.GL_FLOAT, usage)]
         for buf, (data, loc, size, kind, use) in zip(self.buffers, specs):
             GL.glBindBuffer(GL.GL_ARRAY_BUFFER, buf)
             GL.glBufferData(GL.GL_ARRAY_BUFFER, max(data.nbytes, 4), data if data.size else None, use)
@@ -274,7 +294,7 @@ class _Mesh:
                 GL.glVertexAttribIPointer(loc, size, kind, 0, None)
             else:
                 GL.glVertexAttribPointer(loc, size, kind, kind == GL.GL_UNSIGNED_BYTE, 0, None)
-        GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, self.buffers[3])
+        GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, self.buffers[4])
         GL.glBufferData(GL.GL_ELEMENT_ARRAY_BUFFER, max(faces.nbytes, 4), faces if faces.size else None,
                         GL.GL_STATIC_DRAW)
         GL.glBindVertexArray(0)
@@ -282,6 +302,10 @@ class _Mesh:
     def update_positions(self, positions: np.ndarray) -> None:
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.buffers[0])
         GL.glBufferSubData(GL.GL_ARRAY_BUFFER, 0, positions.nbytes, positions)
+
+    def update_normals(self, normals: np.ndarray) -> None:
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.buffers[3])
+        GL.glBufferSubData(GL.GL_ARRAY_BUFFER, 0, normals.nbytes, normals)
 
     def draw(self, ranges: np.ndarray | None = None, cull: bool = True) -> None:
         """Draw all triangles, or only the face ranges ``(K, 2)`` [first, end) (one multi-draw per block);
@@ -343,6 +367,30 @@ def closed_faces(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     ok = (np.bincount(comp, weights=bad, minlength=n_comp) == 0) & \
          (np.bincount(comp, weights=volume, minlength=n_comp) > 0)
     return ok[comp]
+
+
+def smooth_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(V, 3) float32 unit vertex normals weighted by corner angle (Blender's smooth shading).
+
+    ``vertices`` (V, 3) float, ``faces`` (F, 3) int (counter-clockwise = outward); a vertex on no
+    face (or only on degenerate ones) gets 0.
+    """
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    p0, p1, p2 = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    face_n = np.cross(p1 - p0, p2 - p0)
+    length = np.linalg.norm(face_n, axis=1, keepdims=True)
+    face_n = np.divide(face_n, length, out=np.zeros_like(face_n), where=length > 0)
+    weights = []
+    for a, b, c in ((p0, p1, p2), (p1, p2, p0), (p2, p0, p1)):
+        e1, e2 = b - a, c - a
+        cos = np.einsum("ij,ij->i", e1, e2) / np.maximum(np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1),
+                                                         1e-30)
+        weights.append(face_n * np.arccos(np.clip(cos, -1.0, 1.0))[:, None])
+    index, weights = f.T.ravel(), np.concatenate(weights)
+    out = np.stack([np.bincount(index, weights=weights[:, c], minlength=len(v)) for c in range(3)], axis=1)
+    length = np.linalg.norm(out, axis=1, keepdims=True)
+    return np.divide(out, length, out=np.zeros_like(out), where=length > 0).astype(np.float32)
 
 
 def _empty():
@@ -419,7 +467,9 @@ class RasterBackend:
         if settings.threads and "LP_NUM_THREADS" not in os.environ:
             os.environ["LP_NUM_THREADS"] = str(settings.threads)   # read by llvmpipe when it starts
         self._platform = _create_context(w, h)
-        self._programs = {"shade": _compile("#define SHADE 1"), "truth": _compile("")}
+        self._normals = "normal" in settings.passes
+        extra = "#define NORMAL 1\n" if self._normals else ""
+        self._programs = {"shade": _compile(extra + "#define SHADE 1"), "truth": _compile(extra)}
         self._fbo, self._rbos = self._framebuffer(w, h)
         self._static: _Mesh | None = None
         self._people: _Mesh | None = None
@@ -432,15 +482,15 @@ class RasterBackend:
     def _framebuffer(self, w: int, h: int):
         fbo = GL.glGenFramebuffers(1)
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
-        rbos = list(GL.glGenRenderbuffers(4))
-        formats = [GL.GL_RGBA8, GL.GL_R32F, GL.GL_R32UI]
+        rbos = list(GL.glGenRenderbuffers(5))
+        formats = [GL.GL_RGBA8, GL.GL_R32F, GL.GL_R32UI, GL.GL_RGBA32F]
         for k, (rbo, fmt) in enumerate(zip(rbos, formats)):
             GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rbo)
             GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, fmt, w, h)   # single sample: no MSAA
             GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0 + k, GL.GL_RENDERBUFFER, rbo)
-        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rbos[3])
+        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rbos[4])
         GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_DEPTH_COMPONENT32F, w, h)
-        GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_ATTACHMENT, GL.GL_RENDERBUFFER, rbos[3])
+        GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_ATTACHMENT, GL.GL_RENDERBUFFER, rbos[4])
         status = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER)
         if status != GL.GL_FRAMEBUFFER_COMPLETE:
             raise RuntimeError(f"raster backend: framebuffer incomplete (status {status:#x})")
@@ -520,11 +570,13 @@ class RasterBackend:
                                      np.stack([o_end - per_open, o_end], 1)], 1).reshape(-1, 2)
             self._vertex_starts = starts_v
             self._positions = np.ascontiguousarray(v, dtype=np.float32)
+            self._people_faces = f
             self._people = _Mesh(self._positions, c, lab, f[order].astype(np.uint32), n_closed, dynamic=True)
         else:
             self._ranges = np.zeros((0, 2), dtype=np.int64)
             self._vertex_starts = np.zeros(0, dtype=np.int64)
             self._positions = np.zeros((0, 3), dtype=np.float32)
+            self._people_faces = np.zeros((0, 3), dtype=np.int64)
             self._people = _Mesh(*_empty(), 0, dynamic=True)
 
     def _visible_ranges(self) -> np.ndarray:
@@ -562,6 +614,8 @@ class RasterBackend:
                     raise ValueError(f"person {person.id}: {len(person.vertices)} vertices, built with {n}")
                 self._positions[offset:offset + n] = person.vertices
             self._people.update_positions(self._positions)
+            if self._normals:
+                self._people.update_normals(smooth_normals(self._positions, self._people_faces))
         result = self._draw()
         if self.with_rgb and needs_weather(self._weather):
             # the same fog and rain streaks as the Cycles image (weather_post), on the RGB only
@@ -585,8 +639,11 @@ class RasterBackend:
         GL.glEnable(GL.GL_DEPTH_TEST)
         GL.glDepthFunc(GL.GL_GREATER)
         GL.glDepthMask(GL.GL_TRUE)
-        targets = [GL.GL_COLOR_ATTACHMENT0 if shade else GL.GL_NONE, GL.GL_COLOR_ATTACHMENT1, GL.GL_COLOR_ATTACHMENT2]
-        GL.glDrawBuffers(3, targets)
+        targets = [GL.GL_COLOR_ATTACHMENT0 if shade else GL.GL_NONE, GL.GL_COLOR_ATTACHMENT1, GL.GL_COLOR_ATTACHMENT2,
+                   GL.GL_COLOR_ATTACHMENT3 if self._normals else GL.GL_NONE]
+        GL.glDrawBuffers(4, targets)
+        if self._normals:
+            GL.glClearBufferfv(GL.GL_COLOR, 3, np.zeros(4, dtype=np.float32))
         if shade:
             GL.glClearBufferfv(GL.GL_COLOR, 0, np.array([*self._uniforms["background"], 1.0], dtype=np.float32))
         GL.glClearBufferfv(GL.GL_COLOR, 1, np.array([np.inf, 0, 0, 0], dtype=np.float32))
@@ -614,7 +671,18 @@ class RasterBackend:
             for mesh in (self._static, self._people):
                 mesh.draw(np.array([[0, mesh.n_faces]]), cull=False)
 
+        return self._read_back(shade)
+
+    def _read_back(self, shade: bool) -> RenderResult:
+        """The drawn frame's targets as a :class:`RenderResult`."""
+        w, h = self.settings.width, self.settings.height
         GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
+        extra = {}
+        if self._normals:
+            normal = np.empty((h, w, 4), dtype=np.float32)
+            GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT3)
+            GL.glReadPixels(0, 0, w, h, GL.GL_RGBA, GL.GL_FLOAT, normal)
+            extra["normal"] = np.ascontiguousarray(normal[..., :3])
         depth = np.empty((h, w), dtype=np.float32)
         label = np.empty((h, w), dtype=np.uint32)
         GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT1)
@@ -629,7 +697,7 @@ class RasterBackend:
             rgb = np.zeros((h, w, 3), dtype=np.uint8)
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
         return RenderResult(rgb=rgb, depth=depth, instance=(label & 0xFFFF).astype(np.uint16),
-                            semantic=(label >> 16).astype(np.uint8))
+                            semantic=(label >> 16).astype(np.uint8), extra=extra)
 
     # ------------------------------------------------------------------ close
 

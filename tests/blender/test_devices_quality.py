@@ -96,8 +96,9 @@ def test_cpu_ground_truth_process_gives_the_same_labels(tmp_path):
         got = child.result()
     finally:
         child.close()
-    for a, b in zip(expected, got):
+    for a, b in zip(expected[:3], got[:3]):
         assert a.dtype == b.dtype and np.array_equal(a, b)
+    assert expected[3] == got[3] == {}
     assert set(np.unique(got[1])) == {0, 1, 2}
 
 
