@@ -13,6 +13,7 @@ from typing import Callable, Sequence
 from synthgen.errors import DataError, SynthgenError, UsageError
 from synthgen.render.cameras import camera_names
 from synthgen.render.config import RenderConfig, parse_resolution
+from synthgen.render.passes import parse_passes
 from synthgen.core.timeofday import Site
 
 
@@ -69,6 +70,9 @@ def _add_render(sub) -> None:
                         "preset's [camera_effects])")
     p.add_argument("--people", default=d.people,
                    help="body model: primitive (rigid lofted parts, default) or anny (skinned MakeHuman bodies)")
+    p.add_argument("--passes", default="",
+                   help="extra passes, comma separated: normal (surface normals), flow (forward/backward optical "
+                        "flow with validity masks; sequences of 2+ frames); default none")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no device line")
     p.set_defaults(func=_run_render)
 
@@ -81,7 +85,8 @@ def _run_render(args: argparse.Namespace) -> int:
         backend="cycles+raster" if args.backend == "cycles" and args.ground_truth == "raster" else args.backend,
         site=Site(args.latitude, args.longitude, args.date, args.timezone),
         overwrite=args.overwrite, resume=args.resume, workers=args.workers, ray=args.ray,
-        camera=args.camera, people=args.people, quality=args.quality, device=args.device, weather=args.weather)
+        camera=args.camera, people=args.people, quality=args.quality, device=args.device, weather=args.weather,
+        passes=parse_passes(args.passes))
     from synthgen.render.pipeline import render_dataset
 
     summary = render_dataset(config, progress=not args.quiet)

@@ -81,7 +81,11 @@ class RenderSettings:
 #: * ``normal``: (H, W, 3) float32, the unit surface normal in OpenCV camera axes (x right,
 #:   y down, z forward), turned towards the camera (smooth-shaded on people, flat elsewhere);
 #:   0 where there is no surface (sky).
-EXTRA_PASSES: tuple[str, ...] = ("normal",)
+#: * ``motion``: (H, W, 6) float32, the world displacement in metres of the pixel's surface point
+#:   to the next frame (channels 0-2) and to the previous one (3-5): the same mesh point, its
+#:   vertices' displacements given to ``render(people, motion=[(fw, bw), ...])`` (one pair of
+#:   (V, 3) arrays per person) interpolated at the hit; 0 on static surfaces and sky.
+EXTRA_PASSES: tuple[str, ...] = ("normal", "motion")
 
 
 @dataclass

@@ -194,6 +194,39 @@ def _add_normal_aovs(s) -> None:
             links.new(geometry.outputs[socket], out.inputs["Color"])
 
 
+#: Person-mesh point attributes and view-layer AOVs of the ``motion`` pass: each vertex's world
+#: displacement to the next and to the previous frame (0 on static meshes, which lack them).
+MOTION_AOVS = ("synthgen_motion_fw", "synthgen_motion_bw")
+
+
+def _add_motion_aovs(s, person_meshes) -> None:
+    """Give every person mesh the :data:`MOTION_AOVS` point attributes (zero until :meth:`CyclesBackend.pose`
+    sets them) and every material an Attribute node writing them into the AOVs of the same names:
+    interpolated like the position at the hit, so the surface point's own displacement."""
+    layer = s.view_layers[0]
+    for name in MOTION_AOVS:
+        if name not in layer.aovs:
+            aov = layer.aovs.add()
+            aov.name = name
+            aov.type = "COLOR"
+        for mesh in person_meshes:
+            if name not in mesh.attributes:
+                mesh.attributes.new(name, "FLOAT_VECTOR", "POINT")
+    for material in bpy.data.materials:
+        if material.node_tree is None:
+            continue
+        nodes, links = material.node_tree.nodes, material.node_tree.links
+        if any(n.bl_idname == "ShaderNodeOutputAOV" and n.aov_name == MOTION_AOVS[0] for n in nodes):
+            continue
+        for name in MOTION_AOVS:
+            attribute = nodes.new("ShaderNodeAttribute")
+            attribute.attribute_type = "GEOMETRY"
+            attribute.attribute_name = name
+            out = nodes.new("ShaderNodeOutputAOV")
+            out.aov_name = name
+            links.new(attribute.outputs["Vector"], out.inputs["Color"])
+
+
 class CyclesBackend:
     """Render scenes with Cycles (see the module docstring)."""
 
@@ -267,6 +300,8 @@ class CyclesBackend:
         self._R = np.asarray(scene.camera.world_to_camera, dtype=np.float64)[:3, :3]
         if "normal" in self.settings.passes and self.cycles_ground_truth:
             _add_normal_aovs(s)
+        if "motion" in self.settings.passes and self.cycles_ground_truth:
+            _add_motion_aovs(s, self._person_meshes.values())
         self._world(s, scene)
         for k, light in enumerate(environment.lights):
             if light.night_only and scene.sun_elevation > 2.0:
@@ -405,9 +440,11 @@ class CyclesBackend:
 
     # ------------------------------------------------------------------ render
 
-    def pose(self, people, velocities=None) -> None:
+    def pose(self, people, velocities=None, motion=None) -> None:
         """Move the people to this frame's geometry (rewrites vertex positions only) and, under
-        motion blur, their vertex velocities (m/s, one (V, 3) array per person; None = still)."""
+        motion blur, their vertex velocities (m/s, one (V, 3) array per person; None = still);
+        with the ``motion`` pass, ``motion`` is one ``(fw, bw)`` pair of (V, 3) world displacements
+        (metres) to the next and the previous frame per person (None = still)."""
         if needs_weather(self._weather):   # rain streaks are drawn per frame, keyed by the people's pose
             self._frame_key = frame_key(person.vertices for person in people)
         blur = self._shutter_s is not None
@@ -418,15 +455,19 @@ class CyclesBackend:
                 v = velocities[k] if velocities is not None else np.zeros(person.vertices.shape)
                 mesh.attributes["velocity"].data.foreach_set("vector",
                                                               np.ascontiguousarray(v, dtype=np.float32).ravel())
+            if MOTION_AOVS[0] in mesh.attributes:
+                pair = motion[k] if motion is not None else (np.zeros(person.vertices.shape),) * 2
+                for name, d in zip(MOTION_AOVS, pair):
+                    mesh.attributes[name].data.foreach_set("vector", np.ascontiguousarray(d, dtype=np.float32).ravel())
             mesh.update()
 
-    def render(self, people, velocities=None) -> RenderResult:
+    def render(self, people, velocities=None, motion=None) -> RenderResult:
         """Pose the people and render RGB (blurred over the shutter under :meth:`set_motion_blur`,
-        with ``velocities`` as in :meth:`pose`) and the sharp ground truth."""
-        self.pose(people, velocities)
+        with ``velocities`` and ``motion`` as in :meth:`pose`) and the sharp ground truth."""
+        self.pose(people, velocities, motion)
         s = bpy.context.scene
         if self._truth is not None:
-            self._truth.submit(people)   # the CPU renders the labels while the GPU renders RGB
+            self._truth.submit(people, motion)   # the CPU renders the labels while the GPU renders RGB
         with _quiet():   # Cycles probes GPU libraries (and logs about it) on first use of settings
             rgb = self._render_rgb(s)
             if self._truth is not None:
@@ -445,10 +486,10 @@ class CyclesBackend:
         for mesh in self._person_meshes.values():
             mesh.update()
 
-    def render_ground_truth(self, people) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    def render_ground_truth(self, people, motion=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
         """Pose the people and render only the ground truth, here: depth, instance, semantic and
         the extra passes (a dict, see :data:`synthgen.backends.EXTRA_PASSES`)."""
-        self.pose(people)
+        self.pose(people, motion=motion)
         with _quiet():
             return self._render_ground_truth(bpy.context.scene)
 
@@ -539,6 +580,10 @@ class CyclesBackend:
         extra = {}
         if "normal" in self.settings.passes:
             extra["normal"] = self._camera_normals(channels, layer, instance > 0, sky)
+        if "motion" in self.settings.passes:
+            extra["motion"] = np.concatenate([np.asarray(channels[f"{layer}.{name}"], dtype=np.float32)[..., :3]
+                                              for name in MOTION_AOVS], axis=-1)
+            extra["motion"][sky] = 0.0
         return depth, instance, self._index_semantic[index], extra
 
     def _camera_normals(self, channels: dict, layer: str, person: np.ndarray, sky: np.ndarray) -> np.ndarray:

@@ -29,11 +29,11 @@ class CyclesRasterBackend(CyclesBackend):
         super().build(scene, environment, people)
         self._raster.build(scene, environment, people)
 
-    def render(self, people, velocities=None) -> RenderResult:
+    def render(self, people, velocities=None, motion=None) -> RenderResult:
         """Path-trace RGB with Cycles (motion blurred as the Cycles backend's), then rasterise
         depth / instance / semantic of the frame instant."""
         rgb = self.render_rgb(people, velocities)
-        truth = self._raster.render(people)
+        truth = self._raster.render(people, motion)
         return RenderResult(rgb=rgb, depth=truth.depth, instance=truth.instance, semantic=truth.semantic,
                             extra=truth.extra)
 

@@ -90,6 +90,8 @@ layout(location = 0) in vec3 position;
 layout(location = 1) in vec4 color;      // sRGB vertex colour; alpha = 1 for emissive
 layout(location = 2) in uint label;      // instance | semantic << 16
 layout(location = 3) in vec3 normal;      // world vertex normal of a smooth surface; 0 = flat
+layout(location = 4) in vec3 motion_fw;   // world displacement to the next frame (0 = static)
+layout(location = 5) in vec3 motion_bw;   // and to the previous one
 uniform mat4 view;                        // world -> OpenCV camera axes
 uniform mat4 projection;                  // OpenCV camera -> clip (reversed z, infinite far)
 out float cam_z;
@@ -97,8 +99,12 @@ out vec3 world;
 out vec4 albedo;
 out vec3 cam_pos;
 out vec3 cam_normal;
+out vec3 displacement_fw;
+out vec3 displacement_bw;
 flat out uint vlabel;
 void main() {
+    displacement_fw = motion_fw;
+    displacement_bw = motion_bw;
     vec4 cam = view * vec4(position, 1.0);
     cam_z = cam.z;
     cam_pos = cam.xyz;
@@ -117,9 +123,15 @@ in vec3 world;
 in vec4 albedo;
 in vec3 cam_pos;
 in vec3 cam_normal;
+in vec3 displacement_fw;
+in vec3 displacement_bw;
 flat in uint vlabel;
 #ifdef NORMAL
 layout(location = 3) out vec4 out_normal;
+#endif
+#ifdef MOTION
+layout(location = 4) out vec4 out_motion_fw;
+layout(location = 5) out vec4 out_motion_bw;
 #endif
 #ifdef SHADE
 layout(location = 0) out vec4 out_rgb;
@@ -146,6 +158,10 @@ void main() {
     if (dot(surface_n, cam_pos) > 0.0) surface_n = -surface_n;
     if (dot(cam_normal, cam_normal) > 1e-12) surface_n = normalize(gl_FrontFacing ? cam_normal : -cam_normal);
     out_normal = vec4(surface_n, 0.0);
+#endif
+#ifdef MOTION
+    out_motion_fw = vec4(displacement_fw, 0.0);
+    out_motion_bw = vec4(displacement_bw, 0.0);
 #endif
 #ifdef SHADE
     vec3 to_eye = eye - world;
@@ -281,11 +297,12 @@ class _Mesh:
         self.n_closed, self.n_faces = int(n_closed), len(faces)
         self.vao = GL.glGenVertexArrays(1)
         GL.glBindVertexArray(self.vao)
-        self.buffers = list(GL.glGenBuffers(5))
+        self.buffers = list(GL.glGenBuffers(7))
         usage = GL.GL_DYNAMIC_DRAW if dynamic else GL.GL_STATIC_DRAW
-        normals = np.zeros_like(positions, dtype=np.float32)
+        zeros = np.zeros_like(positions, dtype=np.float32)
         specs = [(positions, 0, 3, GL.GL_FLOAT, usage), (colors, 1, 4, GL.GL_UNSIGNED_BYTE, GL.GL_STATIC_DRAW),
-                 (labels, 2, 1, GL.GL_UNSIGNED_INT, GL.GL_STATIC_DRAW), (normals, 3, 3, GL.GL_FLOAT, usage)]
+                 (labels, 2, 1, GL.GL_UNSIGNED_INT, GL.GL_STATIC_DRAW), (zeros, 3, 3, GL.GL_FLOAT, usage),
+                 (zeros, 4, 3, GL.GL_FLOAT, usage), (zeros, 5, 3, GL.GL_FLOAT, usage)]
         for buf, (data, loc, size, kind, use) in zip(self.buffers, specs):
             GL.glBindBuffer(GL.GL_ARRAY_BUFFER, buf)
             GL.glBufferData(GL.GL_ARRAY_BUFFER, max(data.nbytes, 4), data if data.size else None, use)
@@ -294,7 +311,7 @@ class _Mesh:
                 GL.glVertexAttribIPointer(loc, size, kind, 0, None)
             else:
                 GL.glVertexAttribPointer(loc, size, kind, kind == GL.GL_UNSIGNED_BYTE, 0, None)
-        GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, self.buffers[4])
+        GL.glBindBuffer(GL.GL_ELEMENT_ARRAY_BUFFER, self.buffers[6])
         GL.glBufferData(GL.GL_ELEMENT_ARRAY_BUFFER, max(faces.nbytes, 4), faces if faces.size else None,
                         GL.GL_STATIC_DRAW)
         GL.glBindVertexArray(0)
@@ -303,9 +320,11 @@ class _Mesh:
         GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.buffers[0])
         GL.glBufferSubData(GL.GL_ARRAY_BUFFER, 0, positions.nbytes, positions)
 
-    def update_normals(self, normals: np.ndarray) -> None:
-        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.buffers[3])
-        GL.glBufferSubData(GL.GL_ARRAY_BUFFER, 0, normals.nbytes, normals)
+    def update_attribute(self, location: int, values: np.ndarray) -> None:
+        """Rewrite the per-vertex float attribute at ``location`` (3: normals, 4, 5: motion)."""
+        values = np.ascontiguousarray(values, dtype=np.float32)
+        GL.glBindBuffer(GL.GL_ARRAY_BUFFER, self.buffers[location])
+        GL.glBufferSubData(GL.GL_ARRAY_BUFFER, 0, values.nbytes, values)
 
     def draw(self, ranges: np.ndarray | None = None, cull: bool = True) -> None:
         """Draw all triangles, or only the face ranges ``(K, 2)`` [first, end) (one multi-draw per block);
@@ -468,7 +487,8 @@ class RasterBackend:
             os.environ["LP_NUM_THREADS"] = str(settings.threads)   # read by llvmpipe when it starts
         self._platform = _create_context(w, h)
         self._normals = "normal" in settings.passes
-        extra = "#define NORMAL 1\n" if self._normals else ""
+        self._motion = "motion" in settings.passes
+        extra = ("#define NORMAL 1\n" if self._normals else "") + ("#define MOTION 1\n" if self._motion else "")
         self._programs = {"shade": _compile(extra + "#define SHADE 1"), "truth": _compile(extra)}
         self._fbo, self._rbos = self._framebuffer(w, h)
         self._static: _Mesh | None = None
@@ -482,15 +502,15 @@ class RasterBackend:
     def _framebuffer(self, w: int, h: int):
         fbo = GL.glGenFramebuffers(1)
         GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
-        rbos = list(GL.glGenRenderbuffers(5))
-        formats = [GL.GL_RGBA8, GL.GL_R32F, GL.GL_R32UI, GL.GL_RGBA32F]
+        rbos = list(GL.glGenRenderbuffers(7))
+        formats = [GL.GL_RGBA8, GL.GL_R32F, GL.GL_R32UI, GL.GL_RGBA32F, GL.GL_RGBA32F, GL.GL_RGBA32F]
         for k, (rbo, fmt) in enumerate(zip(rbos, formats)):
             GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rbo)
             GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, fmt, w, h)   # single sample: no MSAA
             GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0 + k, GL.GL_RENDERBUFFER, rbo)
-        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rbos[4])
+        GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, rbos[6])
         GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_DEPTH_COMPONENT32F, w, h)
-        GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_ATTACHMENT, GL.GL_RENDERBUFFER, rbos[4])
+        GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_ATTACHMENT, GL.GL_RENDERBUFFER, rbos[6])
         status = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER)
         if status != GL.GL_FRAMEBUFFER_COMPLETE:
             raise RuntimeError(f"raster backend: framebuffer incomplete (status {status:#x})")
@@ -602,8 +622,20 @@ class RasterBackend:
 
     # ------------------------------------------------------------------ render
 
-    def render(self, people) -> RenderResult:
-        """Move the people (one vertex-buffer upload) and draw the frame."""
+    def _upload_motion(self, people, motion) -> None:
+        """The people's vertex displacements to the next and previous frame (``motion``: one
+        ``(fw, bw)`` pair of (V, 3) arrays per person, None = still) into attributes 4 and 5."""
+        for k, location in enumerate((4, 5)):
+            values = np.zeros_like(self._positions)
+            if motion is not None:
+                for person, pair in zip(people, motion):
+                    offset, n = self._slots[int(person.id)]
+                    values[offset:offset + n] = pair[k]
+            self._people.update_attribute(location, values)
+
+    def render(self, people, motion=None) -> RenderResult:
+        """Move the people (one vertex-buffer upload) and draw the frame; ``motion`` as in
+        :meth:`synthgen.backends.cycles.CyclesBackend.pose` (with the ``motion`` pass)."""
         if self._static is None:
             raise RuntimeError("raster backend: render() before build()")
         self._platform.make_current()
@@ -615,7 +647,9 @@ class RasterBackend:
                 self._positions[offset:offset + n] = person.vertices
             self._people.update_positions(self._positions)
             if self._normals:
-                self._people.update_normals(smooth_normals(self._positions, self._people_faces))
+                self._people.update_attribute(3, smooth_normals(self._positions, self._people_faces))
+            if self._motion:
+                self._upload_motion(people, motion)
         result = self._draw()
         if self.with_rgb and needs_weather(self._weather):
             # the same fog and rain streaks as the Cycles image (weather_post), on the RGB only
@@ -640,10 +674,13 @@ class RasterBackend:
         GL.glDepthFunc(GL.GL_GREATER)
         GL.glDepthMask(GL.GL_TRUE)
         targets = [GL.GL_COLOR_ATTACHMENT0 if shade else GL.GL_NONE, GL.GL_COLOR_ATTACHMENT1, GL.GL_COLOR_ATTACHMENT2,
-                   GL.GL_COLOR_ATTACHMENT3 if self._normals else GL.GL_NONE]
-        GL.glDrawBuffers(4, targets)
-        if self._normals:
-            GL.glClearBufferfv(GL.GL_COLOR, 3, np.zeros(4, dtype=np.float32))
+                   GL.GL_COLOR_ATTACHMENT3 if self._normals else GL.GL_NONE,
+                   GL.GL_COLOR_ATTACHMENT4 if self._motion else GL.GL_NONE,
+                   GL.GL_COLOR_ATTACHMENT5 if self._motion else GL.GL_NONE]
+        GL.glDrawBuffers(6, targets)
+        for k in range(3, 6):
+            if targets[k] != GL.GL_NONE:
+                GL.glClearBufferfv(GL.GL_COLOR, k, np.zeros(4, dtype=np.float32))
         if shade:
             GL.glClearBufferfv(GL.GL_COLOR, 0, np.array([*self._uniforms["background"], 1.0], dtype=np.float32))
         GL.glClearBufferfv(GL.GL_COLOR, 1, np.array([np.inf, 0, 0, 0], dtype=np.float32))
@@ -683,6 +720,12 @@ class RasterBackend:
             GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT3)
             GL.glReadPixels(0, 0, w, h, GL.GL_RGBA, GL.GL_FLOAT, normal)
             extra["normal"] = np.ascontiguousarray(normal[..., :3])
+        if self._motion:
+            motion = np.empty((2, h, w, 4), dtype=np.float32)
+            for k in range(2):
+                GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT4 + k)
+                GL.glReadPixels(0, 0, w, h, GL.GL_RGBA, GL.GL_FLOAT, motion[k])
+            extra["motion"] = np.ascontiguousarray(np.concatenate([motion[0, ..., :3], motion[1, ..., :3]], axis=-1))
         depth = np.empty((h, w), dtype=np.float32)
         label = np.empty((h, w), dtype=np.uint32)
         GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT1)

@@ -53,7 +53,7 @@ def _serve(conn, settings: RenderSettings) -> None:
                     backend.build(*message[1:])
                     conn.send(("ok", None))
                 elif kind == "render":
-                    conn.send(("ok", backend.render_ground_truth(message[1])))
+                    conn.send(("ok", backend.render_ground_truth(*message[1:])))
                 else:
                     break
             except Exception as exc:
@@ -107,13 +107,14 @@ class GroundTruthProcess:
         self._conn.send(("build", scene, environment, people))
         self._reply()
 
-    def submit(self, people) -> None:
-        """Start rendering the ground truth of ``people`` (returns at once)."""
-        self._conn.send(("render", people))
+    def submit(self, people, motion=None) -> None:
+        """Start rendering the ground truth of ``people`` (and their ``motion``, see
+        :meth:`synthgen.backends.cycles.CyclesBackend.pose`; returns at once)."""
+        self._conn.send(("render", people, motion))
         self._pending = True
 
     def result(self):
-        """(depth, instance, semantic) of the last :meth:`submit`."""
+        """(depth, instance, semantic, extra passes) of the last :meth:`submit`."""
         self._pending = False
         return self._reply()
 

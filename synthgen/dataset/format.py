@@ -48,6 +48,29 @@ PASSES: dict[str, tuple[str, str, str, str]] = {
     "roi": ("roi", "png", "uint8", "(H, W) 255 where depth is finite and <= roi_max_depth"),
 }
 
+#: Extra passes that ``--passes`` turns on (recorded in ``config["passes"]``), same layout as
+#: :data:`PASSES`; EXR passes list their channels in :data:`EXR_CHANNELS`.
+EXTRA_PASSES: dict[str, tuple[str, str, str, str]] = {
+    "normal": ("normal", "exr", "float32", "(H, W, 3) unit surface normal in OpenCV camera axes (X right, "
+                                           "Y down, Z forward), facing the camera; 0 for sky"),
+    "flow_fw": ("flow_fw", "exr", "float32", "(H, W, 2) optical flow to the next frame in pixels (u right, v down)"),
+    "flow_fw_valid": ("flow_fw_valid", "png", "uint8", "(H, W) 255 where flow_fw is valid (visible in the next "
+                                                       "frame, inside the image), else 0"),
+    "flow_bw": ("flow_bw", "exr", "float32", "(H, W, 2) optical flow to the previous frame in pixels"),
+    "flow_bw_valid": ("flow_bw_valid", "png", "uint8", "(H, W) 255 where flow_bw is valid, else 0"),
+}
+#: The channels of the EXR extra passes, in array order.
+EXR_CHANNELS: dict[str, tuple[str, ...]] = {"normal": ("X", "Y", "Z"), "flow_fw": ("u", "v"), "flow_bw": ("u", "v")}
+#: ``--passes`` names -> the extra passes each writes.
+PASS_GROUPS: dict[str, tuple[str, ...]] = {"normal": ("normal",),
+                                           "flow": ("flow_fw", "flow_fw_valid", "flow_bw", "flow_bw_valid")}
+
+
+def extra_passes(config: dict[str, Any]) -> tuple[str, ...]:
+    """The extra passes a dataset of resolved ``config`` stores (``config["passes"]``, none if absent)."""
+    return tuple(name for group in config.get("passes", ()) for name in PASS_GROUPS[group])
+
+
 DATASET_FILE = "dataset.json"
 MANIFEST_FILE = "manifest.jsonl"
 SCENE_FILE = "scene.json"
@@ -72,7 +95,7 @@ def pass_path(root: str | os.PathLike, sequence: int, frame: int, name: str) -> 
     if name == "meta":
         folder, ext = "meta", "json"
     else:
-        folder, ext = PASSES[name][0], PASSES[name][1]
+        folder, ext = (PASSES.get(name) or EXTRA_PASSES[name])[:2]
     return sequence_dir(root, sequence) / folder / f"{frame:06d}.{ext}"
 
 
@@ -235,14 +258,53 @@ def read_depth_exr(path: str | os.PathLike) -> np.ndarray:
         raise FormatError(f"{path}: not a readable EXR ({exc})") from None
 
 
+def write_exr(path: str | os.PathLike, image: np.ndarray, channels: tuple[str, ...]) -> None:
+    """Write (H, W, C) float32 as an EXR with the named ``channels`` (ZIP compressed), atomically."""
+    import OpenEXR
+
+    image = np.asarray(image, dtype=np.float32)
+    if image.ndim != 3 or image.shape[2] != len(channels):
+        raise ValueError(f"expected (H, W, {len(channels)}), got shape {image.shape}")
+    data = {c: np.ascontiguousarray(image[..., k]) for k, c in enumerate(channels)}   # contiguous copies
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+
+    def write(tmp: str) -> None:
+        with OpenEXR.File(header, data) as f:
+            f.write(tmp)
+
+    atomic_write(Path(path), write, ".exr")
+
+
+def read_exr(path: str | os.PathLike, channels: tuple[str, ...]) -> np.ndarray:
+    """Read the named ``channels`` of an EXR as (H, W, C) float32.  Raises :class:`FormatError`."""
+    import OpenEXR
+
+    path = Path(path)
+    if not path.is_file():
+        raise FormatError(f"{path}: missing")
+    try:
+        with OpenEXR.File(str(path), separate_channels=True) as f:
+            found = f.channels()
+            missing = [c for c in channels if c not in found]
+            if missing:
+                raise FormatError(f"{path}: no {', '.join(map(repr, missing))} channel (has {sorted(found)})")
+            return np.stack([np.asarray(found[c].pixels, dtype=np.float32) for c in channels], axis=-1)
+    except FormatError:
+        raise
+    except Exception as exc:  # OpenEXR raises plain RuntimeError/OSError on truncation
+        raise FormatError(f"{path}: not a readable EXR ({exc})") from None
+
+
 def read_pass(root: str | os.PathLike, sequence: int, frame: int, name: str) -> Any:
-    """Read one pass (or ``"meta"``) of one frame."""
+    """Read one pass (a key of :data:`PASSES` or :data:`EXTRA_PASSES`, or ``"meta"``) of one frame."""
     path = pass_path(root, sequence, frame, name)
     if name == "meta":
         return read_json(path)
     if name == "depth":
         return read_depth_exr(path)
-    return read_png(path, PASSES[name][2])
+    if name in EXR_CHANNELS:
+        return read_exr(path, EXR_CHANNELS[name])
+    return read_png(path, (PASSES.get(name) or EXTRA_PASSES[name])[2])
 
 
 def read_json(path: str | os.PathLike) -> Any:
@@ -274,7 +336,7 @@ def roi_mask(depth: np.ndarray, roi_max_depth: float) -> np.ndarray:
 
 def write_frame_files(root: str | os.PathLike, sequence: int, frame: int, *, rgb: np.ndarray, depth: np.ndarray,
                       instance: np.ndarray, semantic: np.ndarray, meta: dict[str, Any], roi_max_depth: float,
-                      manifest: bool = True) -> None:
+                      manifest: bool = True, extra: dict[str, np.ndarray] | None = None) -> None:
     """Write every pass of one frame atomically, then (``manifest``) append it to the manifest.
 
     Parameters
@@ -290,6 +352,8 @@ def write_frame_files(root: str | os.PathLike, sequence: int, frame: int, *, rgb
         The frame's metadata; its ``people`` give the manifest's counts.
     roi_max_depth : float
         Metres; the ROI pass marks finite depth at or below it.
+    extra : dict, optional
+        Extra passes by name (:data:`EXTRA_PASSES`): EXR ones (H, W, C) float32, masks (H, W) uint8.
 
     The sky and ROI passes are derived from ``depth`` here, so they always agree with it.
     The manifest line comes last: a frame listed there is complete.
@@ -300,6 +364,11 @@ def write_frame_files(root: str | os.PathLike, sequence: int, frame: int, *, rgb
     write_png(pass_path(root, sequence, frame, "semantic"), np.asarray(semantic).astype(np.uint8))
     write_png(pass_path(root, sequence, frame, "sky"), sky_mask(depth))
     write_png(pass_path(root, sequence, frame, "roi"), roi_mask(depth, roi_max_depth))
+    for name, image in (extra or {}).items():
+        if name in EXR_CHANNELS:
+            write_exr(pass_path(root, sequence, frame, name), image, EXR_CHANNELS[name])
+        else:
+            write_png(pass_path(root, sequence, frame, name), np.asarray(image, np.uint8))
     write_json(pass_path(root, sequence, frame, "meta"), meta)
     if manifest:
         people = meta.get("people", [])
@@ -320,7 +389,8 @@ def dataset_header(config: dict[str, Any], roi_max_depth: float) -> dict[str, An
         "roi_max_depth": float(roi_max_depth),
         "units": UNITS,
         "passes": {name: {"path": f"sequences/SSSS/{folder}/FFFFFF.{ext}", "dtype": dtype, "description": desc}
-                   for name, (folder, ext, dtype, desc) in PASSES.items()},
+                   for name, (folder, ext, dtype, desc) in
+                   [*PASSES.items(), *((n, EXTRA_PASSES[n]) for n in extra_passes(config))]},
     }
 
 

@@ -21,6 +21,7 @@ from synthgen.backends import BACKENDS, check_device
 from synthgen.backends.quality import DEFAULT_QUALITY, Quality, get_quality
 from synthgen.core.timeofday import Site, parse_hours
 from synthgen.render.cameras import DEFAULT_CAMERA, check_camera
+from synthgen.render.passes import check_passes
 from synthgen.errors import UsageError
 from synthgen.scene.catalog import scene_mix
 from synthgen.scene.weather import check_weather_mode
@@ -95,6 +96,8 @@ class RenderConfig:
     weather : str
         ``clear``, ``overcast``, ``fog``, ``rain`` or ``mix`` (drawn per sequence);
         :func:`synthgen.scene.weather.sample_weather`.  It changes only the image.
+    passes : tuple of str
+        Extra passes (``--passes``, :mod:`synthgen.render.passes`): ``normal``, ``flow``.
     """
 
     crowd: int | None = None
@@ -119,6 +122,7 @@ class RenderConfig:
     device: str | None = "auto"
     people: str = DEFAULT_BODY_MODEL
     weather: str = "clear"
+    passes: tuple[str, ...] = ()
 
     def hour_range(self) -> tuple[float, float]:
         """Parsed ``hours``."""
@@ -156,6 +160,7 @@ class RenderConfig:
             raise UsageError(f"--backend {self.backend!r}: unknown backend (known: {', '.join(BACKENDS)})")
         scene_mix(self.scene)
         check_weather_mode(self.weather)
+        check_passes(self.passes, self.frames)
         self.rgb_quality()
         check_device(self.backend, self.device, probe=not self.ray)
         check_output_dir(self.out)
@@ -177,6 +182,10 @@ class RenderConfig:
             d.pop("people")   # and so do primitive-people datasets (the default before anny)
         if d.get("weather") == "clear":
             d.pop("weather")   # and clear-weather ones
+        if d.get("passes"):
+            d["passes"] = list(self.passes)
+        else:
+            d.pop("passes")    # and those without --passes
         return d
 
 

@@ -20,6 +20,7 @@ from synthgen.render.cameras import get_camera_model
 from synthgen.render.cameras.base import ProcessedFrame, SequenceCamera
 from synthgen.render.cameras.motion_blur import vertex_velocities
 from synthgen.render.config import RenderConfig
+from synthgen.render.passes import backend_passes
 from synthgen.scene.crowd import PlacementError
 from synthgen.scene.model import Scene, people_geometry
 from synthgen.scene.presets import load_scene, pick_preset, preset_crowd
@@ -314,7 +315,8 @@ def make_backend(config: RenderConfig, threads: int = 0, worker: int | None = No
     if device is not None and worker is not None:
         device = device.pinned(worker)
     return get_backend(config.backend)(RenderSettings(width, height, config.samples, threads,
-                                                      quality=config.quality, device=device))
+                                                      quality=config.quality, device=device,
+                                                      passes=backend_passes(config.passes)))
 
 
 _worker_backend = None

@@ -19,7 +19,7 @@ A camera that carries state from frame to frame (auto-exposure, a video stream) 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable, Protocol, Sequence
 
 import numpy as np
@@ -58,6 +58,9 @@ class ProcessedFrame:
         The map the labels went through, for the annotations (joints, boxes); None: a pinhole.
     pinhole : (H, W, 3) uint8 or None
         Frame 0 only: the view a pinhole camera had, written as ``pinhole_preview`` (None: none).
+    extra : dict
+        The backend's extra ground-truth passes (:data:`synthgen.backends.EXTRA_PASSES`), through
+        the lens like the other labels (nearest neighbour).
     """
 
     rgb: np.ndarray
@@ -68,6 +71,7 @@ class ProcessedFrame:
     dist: Sequence[float] | None = None
     lens: "LensWarp | None" = None
     pinhole: np.ndarray | None = None
+    extra: dict = field(default_factory=dict)
 
 
 class SequenceCamera:
@@ -102,7 +106,8 @@ class SequenceCamera:
 
     def process(self, result, frame: int) -> ProcessedFrame:
         """A backend's :class:`~synthgen.backends.RenderResult` -> the recorded frame."""
-        return ProcessedFrame(result.rgb, result.depth, result.instance, result.semantic)
+        return ProcessedFrame(result.rgb, result.depth, result.instance, result.semantic,
+                              extra=dict(getattr(result, "extra", {})))
 
     def close(self) -> None:
         """Free what the camera holds (a video stream)."""

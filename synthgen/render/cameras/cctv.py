@@ -181,8 +181,9 @@ class CctvCamera(SequenceCamera):
         rgb, state = self.rgb(result.rgb, frame)
         depth, instance, semantic = self.labels(result.depth, result.instance, result.semantic)
         meta = {**self._params, "frame": state}
+        extra = {name: self.lens.warp_labels(image) for name, image in getattr(result, "extra", {}).items()}
         return ProcessedFrame(rgb, depth, instance, semantic, meta=meta, dist=self.effects.dist,
-                              lens=None if self.lens.identity else self.lens, pinhole=pinhole)
+                              lens=None if self.lens.identity else self.lens, pinhole=pinhole, extra=extra)
 
     def close(self) -> None:
         """Free the video stream (a new group starts with a new one)."""
