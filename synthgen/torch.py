@@ -27,8 +27,10 @@ from torch.utils.data import Dataset as _TorchDataset
 from synthgen.dataset.reader import Dataset, open_dataset
 from synthgen.errors import UsageError
 
-#: The image passes an item can hold (all by default).
+#: The image passes an item holds by default (every dataset has them).
 PASSES: tuple[str, ...] = ("rgb", "depth", "instance", "semantic", "sky", "roi")
+#: The ``--passes`` extras an item can hold too, when the dataset has them (ask with ``passes=``).
+EXTRA_PASSES: tuple[str, ...] = ("normal", "flow_fw", "flow_fw_valid", "flow_bw", "flow_bw_valid")
 
 
 def _to_tensor(name: str, array: np.ndarray) -> torch.Tensor:
@@ -36,8 +38,10 @@ def _to_tensor(name: str, array: np.ndarray) -> torch.Tensor:
         return torch.from_numpy(np.ascontiguousarray(array.transpose(2, 0, 1))).float().div_(255.0)
     if name == "depth":     # (H, W) float32 metres -> (1, H, W), +inf kept for sky
         return torch.from_numpy(np.ascontiguousarray(array, dtype=np.float32))[None]
-    if name in ("sky", "roi"):  # (H, W) uint8 0/255 -> (1, H, W) bool
+    if name in ("sky", "roi", "flow_fw_valid", "flow_bw_valid"):  # (H, W) uint8 0/255 -> (1, H, W) bool
         return torch.from_numpy(np.asarray(array) > 0)[None]
+    if name in ("normal", "flow_fw", "flow_bw"):   # (H, W, C) float32 -> (C, H, W)
+        return torch.from_numpy(np.ascontiguousarray(np.asarray(array, dtype=np.float32).transpose(2, 0, 1)))
     return torch.from_numpy(np.asarray(array, dtype=np.int64))  # instance, semantic: (H, W) int64
 
 
@@ -55,7 +59,8 @@ class FrameDataset(_TorchDataset):
     min_people : int, optional
         Keep frames with at least this many *visible* people.
     passes : sequence of str
-        Image passes to read, a subset of :data:`PASSES` (default: all).  Unread
+        Image passes to read, among :data:`PASSES` (the default) and the extras of
+        :data:`EXTRA_PASSES` the dataset was rendered with (``--passes``).  Unread
         passes cost no I/O and are absent from the item.
     transform : callable, optional
         ``transform(item) -> item``, applied to each item dict last (augmentation, cropping).
@@ -74,6 +79,11 @@ class FrameDataset(_TorchDataset):
     ``semantic``           (H, W)              int64          class id (``Dataset.class_map``)
     ``sky``                (1, H, W)           bool           True where depth is not finite
     ``roi``                (1, H, W)           bool           True where depth <= ``roi_max_depth``
+    ``normal``             (3, H, W)           float32        unit normal, OpenCV camera axes (asked for)
+    ``flow_fw``            (2, H, W)           float32        flow (u, v) to the next frame, px (asked for)
+    ``flow_fw_valid``      (1, H, W)           bool           where ``flow_fw`` is valid (asked for)
+    ``flow_bw``            (2, H, W)           float32        flow to the previous frame (asked for)
+    ``flow_bw_valid``      (1, H, W)           bool           where ``flow_bw`` is valid (asked for)
     ``K``                  (3, 3)              float32        intrinsics, pixels (OpenCV)
     ``world_to_camera``    (4, 4)              float32        extrinsics, metres, OpenCV camera axes
     ``people``             list of dict                       per-person metadata (``meta["people"]``)
@@ -88,9 +98,9 @@ class FrameDataset(_TorchDataset):
                  sequences: int | Iterable[int] | None = None, hours: tuple[float, float] | None = None,
                  min_people: int | None = None, passes: Sequence[str] = PASSES,
                  transform: Callable[[dict[str, Any]], Any] | None = None) -> None:
-        unknown = [p for p in passes if p not in PASSES]
+        unknown = [p for p in passes if p not in PASSES + EXTRA_PASSES]
         if unknown:
-            raise UsageError(f"passes {', '.join(map(repr, unknown))}: not among {', '.join(PASSES)}")
+            raise UsageError(f"passes {', '.join(map(repr, unknown))}: not among {', '.join(PASSES + EXTRA_PASSES)}")
         ds = path_or_dataset if isinstance(path_or_dataset, Dataset) else open_dataset(path_or_dataset)
         self.dataset = ds
         self.passes = tuple(passes)

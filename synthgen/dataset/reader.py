@@ -86,6 +86,31 @@ class Frame:
         return self.read("roi")
 
     @property
+    def normal(self) -> np.ndarray:
+        """(H, W, 3) float32 unit surface normals, OpenCV camera axes, 0 for sky (``--passes normal``)."""
+        return self.read("normal")
+
+    @property
+    def flow_fw(self) -> np.ndarray:
+        """(H, W, 2) float32 optical flow to the next frame, pixels (u, v) (``--passes flow``)."""
+        return self.read("flow_fw")
+
+    @property
+    def flow_fw_valid(self) -> np.ndarray:
+        """(H, W) bool: where :attr:`flow_fw` is valid (seen in the next frame)."""
+        return self.read("flow_fw_valid") > 0
+
+    @property
+    def flow_bw(self) -> np.ndarray:
+        """(H, W, 2) float32 optical flow to the previous frame, pixels (``--passes flow``)."""
+        return self.read("flow_bw")
+
+    @property
+    def flow_bw_valid(self) -> np.ndarray:
+        """(H, W) bool: where :attr:`flow_bw` is valid (seen in the previous frame)."""
+        return self.read("flow_bw_valid") > 0
+
+    @property
     def meta(self) -> dict[str, Any]:
         """Per-frame metadata (K, world_to_camera, time_of_day, sun, seed, people)."""
         return self.read("meta")

@@ -160,7 +160,7 @@ def check_frame(root: str | os.PathLike, sequence: int, frame: int, context: dic
         problems.append(Problem(key, _rel(root, fmt.pass_path(root, sequence, frame, name)), message))
 
     data: dict[str, Any] = {}
-    for name in ("meta", *fmt.PASSES):
+    for name in ("meta", *fmt.PASSES, *context.get("extra_passes", ())):
         path = fmt.pass_path(root, sequence, frame, name)
         try:
             data[name] = fmt.read_pass(root, sequence, frame, name)
@@ -176,6 +176,7 @@ def check_frame(root: str | os.PathLike, sequence: int, frame: int, context: dic
         _check_people(data["instance"], people, add)
     if data.get("semantic") is not None:
         _check_semantic(data["semantic"], data.get("instance"), data.get("depth"), context, add)
+    _check_extra_passes(data, shape, frame, context, add)
     if entry is not None and meta is not None:
         mismatch = _manifest_mismatch(entry, meta, people)
         if mismatch:
@@ -286,6 +287,50 @@ def _check_depth_masks(data: dict[str, Any], context: dict[str, Any], add: _Add)
             add(name, f"differs from {rule} at {int(wrong.sum())} pixels")
 
 
+def _check_extra_passes(data: dict[str, Any], shape: tuple[int, int] | None, frame: int,
+                        context: dict[str, Any], add: _Add) -> None:
+    """``--passes`` files: shapes, finiteness, unit normals (0 on sky), 0/255 flow masks whose valid
+    pixels land inside the image, and no valid flow beyond the sequence's ends."""
+    if shape is None:
+        return
+    h, w = shape
+    for name in context.get("extra_passes", ()):
+        image = data.get(name)
+        if image is None:
+            continue
+        channels = len(fmt.EXR_CHANNELS.get(name, ()))
+        want = (h, w, channels) if channels else (h, w)
+        if image.shape != want:
+            add(name, f"shape {image.shape}, expected {want}")
+            data.pop(name)
+        elif channels and not np.isfinite(image).all():
+            add(name, f"{int((~np.isfinite(image)).any(axis=-1).sum())} pixels not finite")
+            data.pop(name)
+    normal, depth = data.get("normal"), data.get("depth")
+    if normal is not None and depth is not None:
+        length = np.linalg.norm(normal.astype(np.float64), axis=-1)
+        hit = np.isfinite(depth)
+        bad = int((np.abs(length[hit] - 1.0) > 1e-3).sum()) + int((length[~hit] != 0).sum())
+        if bad:
+            add("normal", f"{bad} pixels neither a unit vector on a surface nor 0 on sky")
+    v, u = np.mgrid[0:h, 0:w]
+    for name, end in (("flow_fw", (context.get("frames") or 0) - 1), ("flow_bw", 0)):
+        flow, valid = data.get(name), data.get(f"{name}_valid")
+        if valid is None:
+            continue
+        odd = (valid != 0) & (valid != 255)
+        if odd.any():
+            add(f"{name}_valid", f"{int(odd.sum())} pixels neither 0 nor 255")
+        if frame == end and valid.any():
+            add(f"{name}_valid", f"{int((valid > 0).sum())} valid pixels in frame {frame}, which has no "
+                                 f"{'next' if name == 'flow_fw' else 'previous'} frame")
+        if flow is not None:
+            x, y = u + flow[..., 0], v + flow[..., 1]
+            away = (valid > 0) & ((x < -0.5) | (x > w - 0.5) | (y < -0.5) | (y > h - 0.5))
+            if away.any():
+                add(f"{name}_valid", f"{int(away.sum())} valid pixels whose flow leaves the image")
+
+
 def _check_people(instance: np.ndarray, people: list[dict[str, Any]], add: _Add) -> None:
     """The people of the metadata against the instance mask: ids, boxes, pixel counts, fractions, joints."""
     by_id: dict[int, dict[str, Any]] = {}
@@ -385,6 +430,8 @@ def frame_context(header: dict[str, Any]) -> dict[str, Any]:
         "person_class": person[0] if person else None,
         "sky_class": sky[0] if sky else None,
         "resolution": tuple(res) if isinstance(res, (list, tuple)) and len(res) == 2 else None,
+        "extra_passes": fmt.extra_passes(header.get("config") or {}),
+        "frames": (header.get("config") or {}).get("frames"),
     }
 
 

@@ -12,6 +12,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
 
+import numpy as np
+
 from synthgen.backends.truth_process import drop_blender_script_paths
 from synthgen.dataset import format as fmt
 from synthgen.errors import UsageError
@@ -20,6 +22,7 @@ from synthgen.render.cameras import get_camera_model
 from synthgen.render.cameras.base import ProcessedFrame, SequenceCamera
 from synthgen.render.cameras.motion_blur import vertex_velocities
 from synthgen.render.config import RenderConfig
+from synthgen.render.flow import FlowStage
 from synthgen.render.passes import backend_passes
 from synthgen.scene.crowd import PlacementError
 from synthgen.scene.model import Scene, people_geometry
@@ -142,17 +145,19 @@ def render_sequence(job: RenderJob, seq: int, backend, scene: Scene | None = Non
     backend.build(scene if render_camera is scene.camera else replace(scene, camera=render_camera),
                   scene.geometry(), geometry)
     blur = _motion_blur(backend, scene, camera)
+    flow = FlowStage(job.out, seq, frames, len(scene.frames), scene.camera.K,
+                     lambda f: scene.camera.world_to_camera) if "flow" in job.config.passes else None
     try:
-        if not camera.stateful and not blur:
+        if not camera.stateful and not blur and flow is None:
             return _render_overlapped(job, scene, seq, frames, backend, geometry, posed, camera, report)
-        poses = _Poses(posed, len(scene.frames), scene.fps, blur, first=(frames[0], geometry))
-        return _render_in_order(job, scene, seq, frames, backend, camera, poses, report)
+        poses = _Poses(posed, len(scene.frames), scene.fps, blur, first=(frames[0], geometry), motion=flow is not None)
+        return _render_in_order(job, scene, seq, frames, backend, camera, poses, report, flow)
     finally:
         camera.close()
 
 
 def _render_in_order(job: RenderJob, scene: Scene, seq: int, frames: list[int], backend, camera: SequenceCamera,
-                     poses: "_Poses", report: Report | None) -> tuple[int, int]:
+                     poses: "_Poses", report: Report | None, flow: FlowStage | None = None) -> tuple[int, int]:
     """Render ``frames`` one after the other (a stateful or motion-blurred camera): each frame is
     processed by the camera before the next is rendered, after catching the camera up to it."""
     def read_meta(frame: int) -> dict | None:
@@ -167,7 +172,7 @@ def _render_in_order(job: RenderJob, scene: Scene, seq: int, frames: list[int], 
         for w in camera.frames_before(f, read_meta):   # --resume: rebuild the state, unwritten
             camera.feed(poses.render(backend, w)[0].rgb, w)
         result, geometry = poses.render(backend, f)
-        visible = _write_processed(job, scene, seq, f, camera.process(result, f), geometry)
+        visible = _write_processed(job, scene, seq, f, camera.process(result, f), geometry, flow)
         rendered += 1
         visible_sum += visible
         if report is not None:
@@ -176,12 +181,20 @@ def _render_in_order(job: RenderJob, scene: Scene, seq: int, frames: list[int], 
 
 
 def _write_processed(job: RenderJob, scene: Scene, seq: int, f: int, frame: ProcessedFrame,
-                     geometry: list) -> int:
-    """Write a frame the camera processed (and its pinhole preview); returns its visible people."""
+                     geometry: list, flow: FlowStage | None = None) -> int:
+    """Write a frame the camera processed (and its pinhole preview); returns its visible people.
+
+    With ``--passes flow`` the frame goes through ``flow``, which writes it once the next frame
+    is rendered (the count returned is then that of the frames written now)."""
     if frame.pinhole is not None:
         fmt.write_png(fmt.pinhole_preview_path(job.out, seq, f), frame.pinhole)
-    return write_frame(job.out, scene, seq, f, frame, job.config.roi_max_depth, geometry,
-                       lens=frame.lens, dist=frame.dist, camera_effects=frame.meta)
+
+    def write(f: int, frame: ProcessedFrame, geometry: list, extra: dict) -> int:
+        passes = {**{k: frame.extra[k] for k in ("normal",) if k in frame.extra}, **extra}
+        return write_frame(job.out, scene, seq, f, frame, job.config.roi_max_depth, geometry,
+                           lens=frame.lens, dist=frame.dist, camera_effects=frame.meta, extra=passes)
+
+    return write(f, frame, geometry, {}) if flow is None else flow.push(f, frame, geometry, write)
 
 
 def _render_overlapped(job: RenderJob, scene: Scene, seq: int, frames: list[int], backend, geometry: list,
@@ -250,8 +263,9 @@ class _Poses:
     """
 
     def __init__(self, posed: Callable[[int], list], count: int, fps: float, blur: bool,
-                 first: tuple[int, list] | None = None) -> None:
+                 first: tuple[int, list] | None = None, motion: bool = False) -> None:
         self._posed, self._count, self._fps, self.blur = posed, int(count), float(fps), blur
+        self.motion = motion   # --passes flow: each render gets the vertices' moves to the neighbouring frames
         self._cache: dict[int, list] = dict([first]) if first is not None else {}
 
     def __call__(self, f: int) -> list:
@@ -266,11 +280,22 @@ class _Poses:
         if self.blur:
             lo, hi = max(f - 1, 0), min(f + 1, self._count - 1)
             velocities = vertex_velocities(self(lo), self(hi), (hi - lo) / self._fps)
+        kwargs = {"velocities": velocities} if velocities is not None else {}
+        if self.motion:
+            kwargs["motion"] = self._motion(f, geometry)
         for k in [k for k in self._cache if k < f]:   # frame f is the next frame's "before"
             del self._cache[k]
-        if velocities is None:
-            return backend.render(geometry), geometry
-        return backend.render(geometry, velocities=velocities), geometry
+        return backend.render(geometry, **kwargs), geometry
+
+    def _motion(self, f: int, geometry: list) -> list:
+        """Per person, (V, 3) world moves of each vertex to frame ``f + 1`` and ``f - 1`` (zero
+        beyond the sequence's ends); the backends keep each person's topology across frames."""
+        def moves(other: int) -> list:
+            if not 0 <= other < self._count:
+                return [np.zeros_like(p.vertices) for p in geometry]
+            return [np.asarray(o.vertices, dtype=np.float64) - p.vertices for o, p in zip(self(other), geometry)]
+
+        return list(zip(moves(f + 1), moves(f - 1)))
 
 
 def backend_size(config: RenderConfig, presets: list | None = None) -> tuple[int, int]:
@@ -283,7 +308,8 @@ def backend_size(config: RenderConfig, presets: list | None = None) -> tuple[int
 
 
 def write_frame(out: Path, scene: Scene, seq: int, frame: int, result, roi_max_depth: float,
-                geometry: list | None = None, lens=None, dist=None, camera_effects: dict | None = None) -> int:
+                geometry: list | None = None, lens=None, dist=None, camera_effects: dict | None = None,
+                extra: dict | None = None) -> int:
     """Annotate one rendered frame and write it (see :func:`synthgen.dataset.format.write_frame_files`).
 
     ``result`` holds the recorded passes (a camera's
@@ -291,14 +317,15 @@ def write_frame(out: Path, scene: Scene, seq: int, frame: int, result, roi_max_d
     ``geometry`` (the frame's posed people) adds joints, visible fractions and
     truncation to the annotations.  ``lens`` (a distorting
     :class:`synthgen.render.cameras.lens.LensWarp`), ``dist`` and ``camera_effects`` are
-    what the camera model recorded (``ProcessedFrame.lens``, ``dist``, ``meta``).
+    what the camera model recorded (``ProcessedFrame.lens``, ``dist``, ``meta``); ``extra`` the
+    ``--passes`` files by name (:data:`synthgen.dataset.format.EXTRA_PASSES`).
     Returns the number of visible people.
     """
     people = people_annotations(scene, frame, result.instance, result.depth, geometry, lens=lens)
     meta = frame_metadata(scene, seq, frame, people, dist=dist, camera_effects=camera_effects)
     meta["weather"] = scene.weather.to_dict()
     fmt.write_frame_files(out, seq, frame, rgb=result.rgb, depth=result.depth, instance=result.instance,
-                          semantic=result.semantic, meta=meta, roi_max_depth=roi_max_depth)
+                          semantic=result.semantic, meta=meta, roi_max_depth=roi_max_depth, extra=extra)
     return sum(1 for p in people if p["bbox"] is not None)
 
 
