@@ -8,4 +8,14 @@ only by ``training/``.
 from synthgen._version import __version__
 from synthgen.dataset import Dataset, Frame, open_dataset
 
-__all__ = ["__version__", "open_dataset", "Dataset", "Frame"]
+__all__ = ["__version__", "open_dataset", "Dataset", "Frame", "flow_between"]
+
+
+def __getattr__(name: str):
+    """``synthgen.flow_between``: loaded on first use (it needs the scene model and the flow
+    math, layers above this package face; see :mod:`synthgen.tools.flow`)."""
+    if name == "flow_between":
+        import importlib
+
+        return importlib.import_module("synthgen.tools.flow").flow_between
+    raise AttributeError(f"module 'synthgen' has no attribute {name!r}")

@@ -212,7 +212,34 @@ def _run_preview(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS: list[Callable] = [_add_render, _add_verify, _add_inspect, _add_export, _add_preview]
+def _add_flow(sub) -> None:
+    p = sub.add_parser("flow", help="optical flow between any two frames of a sequence",
+                       description="Compute the flow from frame --from to frame --to of a sequence from the stored "
+                                   "truth (scene.json, depth, instance) and write it as an EXR with channels u, v "
+                                   "(pixels) and valid (1 = seen in the other frame); docs/format.md.")
+    p.add_argument("dir", metavar="DIR", help="dataset folder")
+    p.add_argument("--sequence", type=int, default=0)
+    p.add_argument("--from", dest="start", type=int, required=True, help="frame the flow starts at")
+    p.add_argument("--to", dest="end", type=int, required=True, help="frame it goes to")
+    p.add_argument("--out", required=True, help="the .exr to write")
+    p.set_defaults(func=_run_flow)
+
+
+def _run_flow(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from synthgen.dataset.format import write_exr
+    from synthgen.tools.flow import flow_between
+
+    if not str(args.out).endswith(".exr"):
+        raise UsageError(f"--out {args.out}: must end in .exr")
+    flow, valid = flow_between(args.dir, args.sequence, args.start, args.end)
+    write_exr(args.out, np.dstack([flow, valid.astype(np.float32)]), ("u", "v", "valid"))
+    print(f"wrote {args.out} ({int(valid.sum())} valid pixels of {valid.size})")
+    return 0
+
+
+COMMANDS: list[Callable] = [_add_render, _add_verify, _add_inspect, _add_export, _add_preview, _add_flow]
 #: The hand-off to ``training/`` (the [train] extra), imported only when one of these runs:
 #: command -> (help, ``"module:function"`` that adds its arguments to a parser, ``"module:function"``
 #: that runs the parsed arguments and returns the exit status).  tests/unit/test_cli.py checks that

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from synthgen.cli import main
 from synthgen.dataset import format as fmt
 from synthgen.dataset import open_dataset
 from synthgen.dataset.verify import verify_dataset
@@ -20,7 +21,7 @@ from synthgen.render.pipeline import render_dataset
 
 pytest.importorskip("bpy", reason="renders with Cycles (pip install bpy==5.0.1)")
 
-ISSUE = dict(crowd=40, sequences=1, frames=3, fps=10.0, resolution=(160, 120), samples=2, seed=7)
+ISSUE = dict(crowd=40, sequences=1, frames=3, fps=10.0, resolution=(160, 120), samples=2, seed=7, people="primitive")
 NEW = ("normal", "flow_fw", "flow_fw_valid", "flow_bw", "flow_bw_valid")
 
 
@@ -81,6 +82,23 @@ def test_flow_and_normals_render_and_check(tmp_path):
         err, people = _warp_errors(ds, t)
         assert np.median(err) <= 0.1 and people.sum() > 50 and np.median(err[people]) <= 0.1, \
             (np.median(err), np.median(err[people]))
+    # any two frames: flow_between(i, i + 1) is the stored flow_fw, and (0, 2) the chained adjacent flows
+    import synthgen
+
+    flow, valid = synthgen.flow_between(ds, 0, 0, 1)
+    assert np.abs(flow - frames[0].flow_fw).max() < 0.01 and np.mean(valid == frames[0].flow_fw_valid) > 0.999
+    flow, valid = synthgen.flow_between(ds, 0, 0, 2)
+    h, w = valid.shape
+    v, u = np.mgrid[0:h, 0:w]
+    q = np.clip(np.floor(np.stack([u, v], -1) + frames[0].flow_fw + 0.5).astype(int), 0, [w - 1, h - 1])
+    chain = frames[0].flow_fw + frames[1].flow_fw[q[..., 1], q[..., 0]]
+    both = valid & frames[0].flow_fw_valid & frames[1].flow_fw_valid[q[..., 1], q[..., 0]]
+    err = np.linalg.norm(flow - chain, axis=-1)[both]
+    moving = (frames[0].instance > 0)[both]
+    assert moving.sum() > 20 and np.median(err[moving]) < 0.05 and np.all(err[~moving] == 0)
+    out = tmp_path / "f.exr"
+    assert main(["flow", str(with_passes), "--from", "0", "--to", "2", "--out", str(out)]) == 0
+    np.testing.assert_array_equal(fmt.read_exr(out, ("u", "v")), flow)
     # the passes rendered without --passes are the same bytes
     render_dataset(RenderConfig(out=str(plain), **ISSUE), progress=False)
     old = ("rgb", "depth", "instance", "semantic", "sky", "roi", "meta")
@@ -89,7 +107,7 @@ def test_flow_and_normals_render_and_check(tmp_path):
 
 
 ARGS = ["--crowd", "6", "--hours", "day", "--sequences", "2", "--frames", "2", "--resolution", "48x36",
-        "--samples", "1", "--seed", "4", "--passes", "flow,normal", "--quiet"]
+        "--samples", "1", "--seed", "4", "--passes", "flow,normal", "--people", "primitive", "--quiet"]
 
 
 def _cli(*args):
