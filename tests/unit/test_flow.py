@@ -70,3 +70,22 @@ def test_a_moving_person_and_occlusion():
     assert np.all(flow[inst == 0] == 0)
     # wall pixels the person covers at t+1 are occluded; the rest of the wall row is not
     assert lo + 3 >= 14 and not valid[17:20, 14:lo + 4].any() and valid[17:20, lo + 4:].all()
+
+
+def test_kitti_flow_png_encoding(tmp_path):
+    import cv2
+
+    from synthgen.dataset import format as fmt
+    from synthgen.tools.exports.kitti import decode_flow, encode_flow
+
+    flow = np.array([[[1.5, -2.25], [0.0, 0.0], [600.0, 0.0]]], np.float32)
+    valid = np.array([[True, False, True]])
+    png = encode_flow(flow, valid)
+    assert png.dtype == np.uint16
+    assert png[0, 0].tolist() == [1.5 * 64 + 32768, -2.25 * 64 + 32768, 1]
+    assert png[0, 1].tolist() == [0, 0, 0] and png[0, 2].tolist() == [0, 0, 0]   # 600 px does not fit
+    fmt.write_png(tmp_path / "f.png", png)
+    back = cv2.imread(str(tmp_path / "f.png"), cv2.IMREAD_UNCHANGED)   # BGR on disk order: B = valid
+    assert back[0, 0].tolist() == [1, -2.25 * 64 + 32768, 1.5 * 64 + 32768]
+    f, v = decode_flow(back[..., ::-1])
+    assert v.tolist() == [[True, False, False]] and f[0, 0].tolist() == [1.5, -2.25]

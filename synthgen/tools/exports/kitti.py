@@ -7,6 +7,15 @@ Layout (one "drive" per sequence, 10-digit frame numbers as in KITTI)::
     OUT/synthgen_SSSS_sync/intrinsics/FFFFFFFFFF.txt                     K, 9 numbers on one line (row-major)
     OUT/synthgen_SSSS_sync/calib_cam_to_cam.txt                          KITTI-style K_02 / S_rect_02 / P_rect_02
 
+With ``--passes flow`` datasets, each frame's forward flow is written as a KITTI flow PNG::
+
+    OUT/synthgen_SSSS_sync/flow_noc/image_02/FFFFFFFFFF.png              uint16 RGB flow to frame F + 1
+
+(KITTI's ``flow_noc``: valid only where the point is seen in the next frame.)  Flow encoding
+(KITTI's): ``R = u * 64 + 2^15``, ``G = v * 64 + 2^15`` (rounded, uint16), ``B = 1`` where valid,
+else 0 (all of R, G, B are 0 there); decode ``u = (R - 2^15) / 64`` where ``B > 0``.  Flow beyond
++-511.98 px does not fit and is written invalid.
+
 Depth encoding (KITTI's): ``png = round(depth_m * 256)`` as uint16, and 0 means
 "no ground truth".  0 is written for sky (non-finite depth), and for depth that does
 not fit: the largest code 65535 is 255.996 m, so depth >= 255.998 m (rounding past
@@ -34,6 +43,25 @@ def encode_depth(depth: np.ndarray) -> np.ndarray:
         scaled = np.rint(depth * 256.0)
         valid = np.isfinite(depth) & (depth > 0) & (scaled <= 65535)
     return np.where(valid, scaled, 0).astype(np.uint16)
+
+
+def encode_flow(flow: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """(H, W, 2) float pixels + (H, W) bool -> (H, W, 3) uint16 KITTI flow PNG (R, G, B = u, v, valid)."""
+    flow = np.asarray(flow, dtype=np.float64)
+    scaled = np.rint(flow * 64.0 + 2.0 ** 15)
+    ok = np.asarray(valid, dtype=bool) & np.isfinite(scaled).all(axis=-1) & \
+        (scaled >= 0).all(axis=-1) & (scaled <= 65535).all(axis=-1)
+    out = np.zeros(flow.shape[:2] + (3,), dtype=np.uint16)
+    out[ok, :2] = scaled[ok]
+    out[ok, 2] = 1
+    return out
+
+
+def decode_flow(png: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(H, W, 3) uint16 KITTI flow PNG (RGB) -> (H, W, 2) float32 pixels, (H, W) bool valid."""
+    png = np.asarray(png)
+    flow = (png[..., :2].astype(np.float32) - 2.0 ** 15) / 64.0
+    return flow, png[..., 2] > 0
 
 
 def decode_depth(png: np.ndarray) -> np.ndarray:
@@ -72,6 +100,7 @@ def export(ds, out: Path, options: ExportOptions) -> ExportResult:
     """Write the KITTI-like tree; see the module docstring."""
     frames, valid, total = 0, 0, 0
     calib_done: set[int] = set()
+    has_flow = "flow_fw" in fmt.extra_passes(ds.header.get("config") or {})
     for frame in iter_frames(ds, options.progress, "kitti-depth"):
         drive = out / drive_name(frame.sequence)
         name = f"{frame.index:010d}"
@@ -80,6 +109,8 @@ def export(ds, out: Path, options: ExportOptions) -> ExportResult:
         place_file(frame.path("rgb"), drive / "image_02" / "data" / f"{name}.png", options.images)
         K = frame.K
         fmt.write_text(drive / "intrinsics" / f"{name}.txt", _numbers(K) + "\n")
+        if has_flow:
+            fmt.write_png(drive / "flow_noc" / "image_02" / f"{name}.png", encode_flow(frame.flow_fw, frame.flow_fw_valid))
         if frame.sequence not in calib_done:
             meta = frame.meta
             fmt.write_text(drive / "calib_cam_to_cam.txt",
