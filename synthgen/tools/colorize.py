@@ -234,3 +234,45 @@ def depth_colorbar(width: int, height: int, vmin: float, vmax: float, log: bool 
         cv2.putText(img, text, (min(max(px - tw // 2, 0), width - tw), height - 3), cv2.FONT_HERSHEY_SIMPLEX,
                     0.38, (0, 0, 0), 1, cv2.LINE_AA)
     return img
+
+
+def colorize_flow(flow: np.ndarray, valid: np.ndarray | None = None, max_flow: float | None = None) -> np.ndarray:
+    """(H, W, 2) flow in pixels -> (H, W, 3) uint8 RGB on the usual flow colour wheel.
+
+    Hue is the direction (right = red, down = yellow-green, left = cyan, up = violet, as in
+    Middlebury / Sintel viewers), saturation the length over ``max_flow`` (default: the 99th
+    percentile of the valid lengths), white = no motion; invalid pixels are black.
+    """
+    import cv2
+
+    flow = np.nan_to_num(np.asarray(flow, dtype=np.float32))
+    valid = np.ones(flow.shape[:2], bool) if valid is None else np.asarray(valid, bool)
+    length = np.hypot(flow[..., 0], flow[..., 1])
+    if max_flow is None:
+        moving = length[valid]
+        max_flow = float(np.percentile(moving, 99)) if moving.size else 1.0
+    max_flow = max(max_flow, 1e-6)
+    hsv = np.zeros(flow.shape[:2] + (3,), np.uint8)
+    hsv[..., 0] = (np.degrees(np.arctan2(flow[..., 1], flow[..., 0])) % 360.0 / 2.0).astype(np.uint8)
+    hsv[..., 1] = np.clip(255.0 * length / max_flow, 0, 255).astype(np.uint8)
+    hsv[..., 2] = 255
+    rgb = cv2.cvtColor(hsv, cv2.COLOR_HSV2RGB)
+    rgb[~valid] = 0
+    return rgb
+
+
+def flow_wheel(size: int = 96) -> np.ndarray:
+    """(size, size, 3) uint8 legend of :func:`colorize_flow`: the colour of each direction and length."""
+    r = np.linspace(-1.0, 1.0, size, dtype=np.float32)
+    u, v = np.meshgrid(r, r)
+    inside = np.hypot(u, v) <= 1.0
+    return colorize_flow(np.stack([u, v], -1), inside, max_flow=1.0)
+
+
+def colorize_normal(normal: np.ndarray) -> np.ndarray:
+    """(H, W, 3) unit normals in OpenCV camera axes -> (H, W, 3) uint8 RGB: ``(x, -y, -z) / 2 + 0.5``
+    (right = red, up = green, towards the camera = blue, the usual normal-map look); 0 stays black."""
+    n = np.asarray(normal, dtype=np.float32) * np.array([1.0, -1.0, -1.0], np.float32)
+    rgb = np.clip((n * 0.5 + 0.5) * 255.0, 0, 255).astype(np.uint8)
+    rgb[~np.any(np.asarray(normal) != 0, axis=-1)] = 0
+    return rgb
