@@ -133,3 +133,50 @@ def test_new_passes_identical_for_workers_and_after_kill_9_resume(tmp_path):
     assert 0 < len(fmt.read_manifest(killed)) < 4, "the kill landed mid-render"
     subprocess.run(_cli(*ARGS, "--out", str(killed), "--resume"), check=True, stdout=subprocess.DEVNULL)
     assert _files(killed, NEW) == want
+
+
+def test_ground_truth_process_renders_the_new_passes_alike():
+    """The CPU label process a GPU device uses gets the motion and returns the same extra passes."""
+    from synthgen.backends import RenderSettings, get_backend
+    from synthgen.backends.truth_process import GroundTruthProcess
+    from synthgen.core.camera import Camera
+    from synthgen.scene.model import Environment
+    from synthgen.testing import bare_scene, box_person, ground, wall
+
+    camera = Camera(48, 36, 60.0, np.array([0.0, 0.0, 1.6]), yaw_deg=0.0, pitch_deg=8.0)
+    people = [box_person(1, (6.0, -0.8, 0.9), (0.5, 0.4, 1.8))]
+    motion = [(np.full(people[0].vertices.shape, 0.1), np.full(people[0].vertices.shape, -0.2))]
+    settings = RenderSettings(48, 36, quality="draft", passes=frozenset({"normal", "motion"}))
+    scene, environment = bare_scene(camera), Environment([ground(), wall(20.0)], [], [])
+    here = get_backend("cycles")(settings)
+    here.build(scene, environment, people)
+    expected = here.render_ground_truth(people, motion)
+    here.close()
+    child = GroundTruthProcess(settings)
+    try:
+        child.build(scene, environment, people)
+        child.submit(people, motion)
+        got = child.result()
+    finally:
+        child.close()
+    assert set(got[3]) == {"normal", "motion"}
+    for name in ("normal", "motion"):
+        np.testing.assert_array_equal(expected[3][name], got[3][name])
+    box = got[1] == 1
+    np.testing.assert_allclose(got[3]["motion"][box], np.tile([0.1] * 3 + [-0.2] * 3, (box.sum(), 1)), atol=1e-6)
+
+
+def test_cctv_flow_refers_to_the_distorted_images(tmp_path):
+    import synthgen
+
+    out = tmp_path / "cctv"
+    render_dataset(RenderConfig(out=str(out), camera="cctv", passes=("flow",), crowd=20, sequences=1, frames=2,
+                                resolution=(96, 72), samples=1, seed=7, people="primitive"), progress=False)
+    assert verify_dataset(out, workers=1).ok
+    ds = open_dataset(out)
+    first = ds.frames(0)[0]
+    assert "dist" in first.meta and not first.path("normal").exists()
+    flow, valid = synthgen.flow_between(ds, 0, 0, 1)   # rebuilds the lens from meta, projects through dist
+    np.testing.assert_allclose(flow, first.flow_fw, atol=0.01)
+    assert np.mean(valid == first.flow_fw_valid) > 0.999
+    assert np.all(first.flow_fw[first.instance == 0] == 0)
