@@ -47,7 +47,7 @@ def flow_between(dataset: str | os.PathLike | Dataset, sequence: int, i: int,
     listed = {f.index: f for f in ds.frames(sequence)}
     for f in (i, j):
         if f not in listed:
-            raise UsageError(f"flow: frame {f} of sequence {sequence} is not in the manifest of {ds.root}")
+            raise UsageError(f"frame {f} of sequence {sequence} is not in the manifest of {ds.root}")
     a, b = listed[i], listed[j]
     scene = Scene.from_dict(ds.scene(sequence))
     depth, instance = a.depth, a.instance
