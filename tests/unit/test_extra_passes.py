@@ -77,3 +77,19 @@ def test_verify_catches_bad_new_passes(tmp_path):
     for needle in ("flow_fw/000000.exr: 1 pixels not finite", "which has no next frame",
                    "valid pixels whose flow leaves the image", "neither a unit vector", "normal/000000.exr: missing"):
         assert needle in text, text
+
+
+def test_webdataset_carries_the_new_passes(tmp_path):
+    pytest.importorskip("webdataset")
+    import json
+    import tarfile
+
+    from synthgen.tools.exports import export
+
+    root = _with_passes(tmp_path)
+    export("webdataset", root, tmp_path / "wds")
+    index = json.loads((tmp_path / "wds" / "index.json").read_text())
+    assert {"normal.exr", "flow_fw.exr", "flow_fw_valid.png", "flow_bw.exr", "flow_bw_valid.png"} <= set(index["members"])
+    with tarfile.open(tmp_path / "wds" / index["shards"][0]["name"]) as tar:
+        data = tar.extractfile("0000_000000.flow_fw.exr").read()
+    assert data == fmt.pass_path(root, 0, 0, "flow_fw").read_bytes()

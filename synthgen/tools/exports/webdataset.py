@@ -8,7 +8,8 @@ Layout::
 
 Each sample's key is ``SSSS_FFFFFF`` and it holds the dataset's files unchanged:
 ``rgb.png``, ``depth.exr``, ``instance.png``, ``semantic.png``, ``roi.png``,
-``meta.json``.  Read with::
+``meta.json``, and the ``--passes`` files the dataset has (``normal.exr``, ``flow_fw.exr``,
+``flow_fw_valid.png``, ``flow_bw.exr``, ``flow_bw_valid.png``).  Read with::
 
     import webdataset as wds
     for sample in wds.WebDataset("OUT/shard-{000000..000003}.tar"):
@@ -56,18 +57,20 @@ def export(ds, out: Path, options: ExportOptions) -> ExportResult:
         os.replace(fname, final)
         shards.append({"name": Path(final).name, "samples": counts.pop(fname, 0)})
 
+    members = {**MEMBERS, **{f"{name}.{fmt.EXTRA_PASSES[name][1]}": name
+                             for name in fmt.extra_passes(ds.header.get("config") or {})}}
     pattern = str(out / f"shard-%06d.tar{PARTIAL}")
     frames = 0
     with wds.ShardWriter(pattern, maxcount=options.shard_size, maxsize=float("inf"), post=finished,
                          verbose=0) as sink:
         for frame in iter_frames(ds, options.progress, "webdataset"):
             sample = {"__key__": frame_stem(frame)}
-            for ext, name in MEMBERS.items():
+            for ext, name in members.items():
                 sample[ext] = _read(frame.path(name))
             sink.write(sample)
             counts[sink.fname] = counts.get(sink.fname, 0) + 1
             frames += 1
     fmt.write_json(out / "dataset.json", ds.header)
     fmt.write_json(out / "index.json", {"samples": frames, "shard_size": options.shard_size,
-                                        "members": list(MEMBERS), "shards": shards})
+                                        "members": list(members), "shards": shards})
     return ExportResult("webdataset", out, frames, {"shards": len(shards)})
