@@ -14,6 +14,7 @@ from synthgen.errors import DataError, Interrupted, SynthgenError, UsageError
 from synthgen.dataset.paths import check_output_path
 from synthgen.render.cameras import camera_names
 from synthgen.render.config import RenderConfig, check_number, parse_resolution
+from synthgen.render.passes import parse_passes
 from synthgen.core.timeofday import Site
 
 
@@ -71,6 +72,9 @@ def _add_render(sub) -> None:
     p.add_argument("--people", default=d.people,
                    help=f"body model: anny (skinned MakeHuman bodies) or primitive (rigid lofted parts); "
                         f"default: {d.people}")
+    p.add_argument("--passes", default="",
+                   help="extra passes, comma separated: normal (surface normals), flow (forward/backward optical "
+                        "flow with validity masks; sequences of 2+ frames); default none")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no device line")
     p.set_defaults(func=_run_render)
 
@@ -84,7 +88,8 @@ def render_config(args: argparse.Namespace) -> RenderConfig:
         backend="cycles+raster" if args.backend == "cycles" and args.ground_truth == "raster" else args.backend,
         site=Site(args.latitude, args.longitude, args.date, args.timezone),
         overwrite=args.overwrite, resume=args.resume, workers=args.workers, ray=args.ray,
-        camera=args.camera, people=args.people, quality=args.quality, device=args.device, weather=args.weather)
+        camera=args.camera, people=args.people, quality=args.quality, device=args.device, weather=args.weather,
+        passes=parse_passes(args.passes))
 
 
 def _run_render(args: argparse.Namespace) -> int:
@@ -230,7 +235,34 @@ def _run_preview(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS: list[Callable] = [_add_render, _add_verify, _add_inspect, _add_export, _add_preview]
+def _add_flow(sub) -> None:
+    p = sub.add_parser("flow", help="optical flow between any two frames of a sequence",
+                       description="Compute the flow from frame --from to frame --to of a sequence from the stored "
+                                   "truth (scene.json, depth, instance) and write it as an EXR with channels u, v "
+                                   "(pixels) and valid (1 = seen in the other frame); docs/format.md.")
+    p.add_argument("dir", metavar="DIR", help="dataset folder")
+    p.add_argument("--sequence", type=int, default=0)
+    p.add_argument("--from", dest="start", type=int, required=True, help="frame the flow starts at")
+    p.add_argument("--to", dest="end", type=int, required=True, help="frame it goes to")
+    p.add_argument("--out", required=True, help="the .exr to write")
+    p.set_defaults(func=_run_flow)
+
+
+def _run_flow(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from synthgen.dataset.format import write_exr
+    from synthgen.tools.flow import flow_between
+
+    if not str(args.out).endswith(".exr"):
+        raise UsageError(f"--out {args.out}: must end in .exr")
+    flow, valid = flow_between(args.dir, args.sequence, args.start, args.end)
+    write_exr(args.out, np.dstack([flow, valid.astype(np.float32)]), ("u", "v", "valid"))
+    print(f"wrote {args.out} ({int(valid.sum())} valid pixels of {valid.size})")
+    return 0
+
+
+COMMANDS: list[Callable] = [_add_render, _add_verify, _add_inspect, _add_export, _add_preview, _add_flow]
 #: The hand-off to ``training/`` (the [train] extra), imported only when one of these runs:
 #: command -> (help, ``"module:function"`` that adds its arguments to a parser, ``"module:function"``
 #: that runs the parsed arguments and returns the exit status).  tests/unit/test_cli.py checks that
