@@ -12,10 +12,10 @@ __all__ = ["__version__", "open_dataset", "Dataset", "Frame", "flow_between"]
 
 
 def __getattr__(name: str):
-    """``synthgen.flow_between``: loaded on first use (it needs the scene model and the flow
-    math, layers above this package face; see :mod:`synthgen.tools.flow`)."""
+    """``synthgen.flow_between``, imported on first use (PEP 562) so that ``import synthgen``
+    stays light: it needs the scene model and the flow math (:mod:`synthgen.tools.flow`)."""
     if name == "flow_between":
-        import importlib
+        from synthgen.tools.flow import flow_between
 
-        return importlib.import_module("synthgen.tools.flow").flow_between
+        return flow_between
     raise AttributeError(f"module 'synthgen' has no attribute {name!r}")

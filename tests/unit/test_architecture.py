@@ -19,7 +19,7 @@ LAYERS = {
     "synthgen.render": 5, "synthgen.tools": 5, "synthgen.torch": 5,
     "synthgen.testing": 6,
     "synthgen.cli": 7, "synthgen.__main__": 8,
-    "synthgen": 2,    # the package face re-exports the dataset reader
+    "synthgen": 5,    # the package face: the dataset reader, and tools.flow.flow_between on first use
     # training/ sits above all of synthgen, in layers of its own (docs/architecture.md)
     "training.config": 9, "training.encoding": 9, "training.camera": 9, "training.viz": 9,
     "training": 9,    # the package face re-exports config and encoding
