@@ -36,6 +36,9 @@ def _add_render(sub) -> None:
     p.add_argument("--weather", default=d.weather,
                    help="clear (default), overcast, fog, rain, or mix (drawn per sequence); changes only the image")
     p.add_argument("--sequences", type=int, default=d.sequences, help="number of sequences")
+    p.add_argument("--views", type=int, default=d.views,
+                   help="cameras per scene build, each stored as its own sequence (1-256; default 1): the "
+                        "scene and crowd are built once per --sequences and seen by --views cameras")
     p.add_argument("--frames", type=int, default=d.frames, help="frames per sequence")
     p.add_argument("--fps", type=float, default=d.fps, help="frame rate of sequences")
     p.add_argument("--resolution", default=f"{d.resolution[0]}x{d.resolution[1]}", help="WIDTHxHEIGHT")
@@ -75,7 +78,8 @@ def _add_render(sub) -> None:
 
 def _run_render(args: argparse.Namespace) -> int:
     config = RenderConfig(
-        crowd=args.crowd, hours=args.hours, scene=args.scene, sequences=args.sequences, frames=args.frames,
+        crowd=args.crowd, hours=args.hours, scene=args.scene, sequences=args.sequences, views=args.views,
+        frames=args.frames,
         fps=args.fps, resolution=parse_resolution(args.resolution), samples=args.samples, seed=args.seed,
         out=args.out, roi_max_depth=args.roi_max_depth,
         backend="cycles+raster" if args.backend == "cycles" and args.ground_truth == "raster" else args.backend,

@@ -273,15 +273,32 @@ class CyclesBackend:
     def _camera(self, s, camera) -> None:
         data = bpy.data.cameras.new("cctv")
         data.sensor_fit = "HORIZONTAL"
-        data.angle = np.radians(camera.hfov_deg)
         data.clip_start = 0.05
         data.clip_end = 1e5
         obj = bpy.data.objects.new("cctv", data)
         s.collection.objects.link(obj)
+        self._aim_camera(obj, camera)
+        s.camera = obj
+
+    @staticmethod
+    def _aim_camera(obj, camera) -> None:
+        obj.data.angle = np.radians(camera.hfov_deg)
         # OpenCV camera axes (x right, y down, z forward) -> Blender's (x right, y up, -z forward)
         flip = np.diag([1.0, -1.0, -1.0, 1.0])
         obj.matrix_world = mathutils.Matrix((camera.camera_to_world @ flip).tolist())
-        s.camera = obj
+
+    def set_camera(self, scene) -> None:
+        """Move the built scene's camera to ``scene.camera`` (another view of the same build:
+        ``scene`` differs from the built one in its camera only).  The geometry, materials and
+        Cycles' persistent data stay; the camera's night floodlight follows it."""
+        s = bpy.context.scene
+        self._K = np.asarray(scene.camera.K, dtype=float)
+        self._aim_camera(s.camera, scene.camera)
+        mast = bpy.data.objects.get("mast")
+        if mast is not None:
+            self._aim_mast_light(mast, scene.camera, scene.sun_elevation)
+        if self._truth is not None:
+            self._truth.set_camera(scene)
 
     def _world(self, s, scene) -> None:
         world = bpy.data.worlds.new("sky")
@@ -313,17 +330,21 @@ class CyclesBackend:
     def _mast_light(self, s, camera, elevation: float) -> None:
         """CCTV cameras hang on lighting masts: a floodlight just above the camera at night."""
         data = bpy.data.lights.new("mast", "SPOT")
-        height = float(camera.position[2])
-        night = float(np.clip(-elevation / 8.0, 0.0, 1.0))
-        data.energy = (60.0 + 25.0 * height * height) * night
         data.color = (1.0, 0.9, 0.75)
-        data.spot_size = np.radians(min(camera.hfov_deg + 30.0, 170.0))
         data.spot_blend = 0.6
         data.shadow_soft_size = 0.3
         obj = bpy.data.objects.new("mast", data)
+        self._aim_mast_light(obj, camera, elevation)
+        s.collection.objects.link(obj)
+
+    @staticmethod
+    def _aim_mast_light(obj, camera, elevation: float) -> None:
+        height = float(camera.position[2])
+        night = float(np.clip(-elevation / 8.0, 0.0, 1.0))
+        obj.data.energy = (60.0 + 25.0 * height * height) * night
+        obj.data.spot_size = np.radians(min(camera.hfov_deg + 30.0, 170.0))
         obj.location = tuple(float(x) for x in camera.position + np.array([0.0, 0.0, 0.6]))
         obj.rotation_euler = mathutils.Vector(camera.rotation[2].tolist()).to_track_quat("-Z", "Y").to_euler()
-        s.collection.objects.link(obj)
 
     def _light(self, s, k: int, light) -> None:
         kind = {"point": "POINT", "spot": "SPOT", "area": "AREA"}.get(light.kind, "POINT")

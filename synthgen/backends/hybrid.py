@@ -29,6 +29,10 @@ class CyclesRasterBackend(CyclesBackend):
         super().build(scene, environment, people)
         self._raster.build(scene, environment, people)
 
+    def set_camera(self, scene) -> None:
+        super().set_camera(scene)
+        self._raster.set_camera(scene)
+
     def render(self, people, velocities=None) -> RenderResult:
         """Path-trace RGB with Cycles (motion blurred as the Cycles backend's), then rasterise
         depth / instance / semantic of the frame instant."""

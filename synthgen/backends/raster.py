@@ -422,6 +422,7 @@ class RasterBackend:
         self._programs = {"shade": _compile("#define SHADE 1"), "truth": _compile("")}
         self._fbo, self._rbos = self._framebuffer(w, h)
         self._static: _Mesh | None = None
+        self._static_source = None   # the whole static mesh, culled again per view (set_camera)
         self._people: _Mesh | None = None
         self._slots: dict[int, tuple[int, int]] = {}
         self._positions = np.zeros((0, 3), dtype=np.float32)
@@ -449,23 +450,15 @@ class RasterBackend:
     # ------------------------------------------------------------------ build
 
     def build(self, scene, environment, people) -> None:
-        """Upload the static scene (one mesh, frustum-culled once: the camera is static) and
+        """Upload the static scene (one mesh, frustum-culled for the camera; :meth:`set_camera`
+        culls it again for another view) and
         frame 0's people (one mesh, with per-vertex ids)."""
         self._platform.make_current()
         for mesh in (self._static, self._people):
             if mesh is not None:
                 mesh.delete()
-        cam = scene.camera
-        w, h = self.settings.width, self.settings.height
-        if (cam.width, cam.height) != (w, h):
-            raise ValueError(f"raster backend: camera is {cam.width}x{cam.height}, settings are {w}x{h}")
-        projection = opencv_projection(cam.K, w, h)
-        self._clip = projection @ cam.world_to_camera
-        self._view = np.ascontiguousarray(cam.world_to_camera.T, dtype=np.float32)   # column-major for GL
-        self._projection = np.ascontiguousarray(projection.T, dtype=np.float32)
-        self._uniforms = _lighting(scene)
         self._weather = getattr(scene, "weather", None) or Weather()
-        self._air = (np.asarray(cam.K, dtype=float), float(scene.sun_elevation), int(scene.seed))
+        self._aim(scene)
 
         # static: every part in one mesh; triangles entirely outside the (fixed) view are dropped
         positions, colors, labels, faces, closed, offset = [], [], [], [], [], 0
@@ -480,18 +473,11 @@ class RasterBackend:
             faces.append(f + offset)
             closed.append(closed_faces(v, f))
             offset += len(v)
+        self._static_source = None
         if positions:
-            v = np.concatenate(positions)
-            f = np.concatenate(faces)
-            codes = _outcodes(v, self._clip)
-            inside = (codes[f[:, 0]] & codes[f[:, 1]] & codes[f[:, 2]]) == 0
-            closed_mask = np.concatenate(closed)
-            f = np.concatenate([f[inside & closed_mask], f[inside & ~closed_mask]])
-            n_closed = int((inside & closed_mask).sum())
-            self._static = _Mesh(v.astype(np.float32), np.concatenate(colors), np.concatenate(labels),
-                                 f.astype(np.uint32), n_closed, dynamic=False)
-        else:
-            self._static = _Mesh(*_empty(), 0, dynamic=False)
+            self._static_source = (np.concatenate(positions), np.concatenate(colors), np.concatenate(labels),
+                                   np.concatenate(faces), np.concatenate(closed))
+        self._upload_static()
 
         # people: one mesh, faces ordered [closed faces of person 1..N, open faces of person 1..N]
         self._slots = {}
@@ -526,6 +512,40 @@ class RasterBackend:
             self._vertex_starts = np.zeros(0, dtype=np.int64)
             self._positions = np.zeros((0, 3), dtype=np.float32)
             self._people = _Mesh(*_empty(), 0, dynamic=True)
+
+    def _aim(self, scene) -> None:
+        """The camera's matrices, lighting uniforms and weather inputs from ``scene.camera``."""
+        cam = scene.camera
+        w, h = self.settings.width, self.settings.height
+        if (cam.width, cam.height) != (w, h):
+            raise ValueError(f"raster backend: camera is {cam.width}x{cam.height}, settings are {w}x{h}")
+        projection = opencv_projection(cam.K, w, h)
+        self._clip = projection @ cam.world_to_camera
+        self._view = np.ascontiguousarray(cam.world_to_camera.T, dtype=np.float32)   # column-major for GL
+        self._projection = np.ascontiguousarray(projection.T, dtype=np.float32)
+        self._uniforms = _lighting(scene)
+        self._air = (np.asarray(cam.K, dtype=float), float(scene.sun_elevation), int(scene.seed))
+
+    def _upload_static(self) -> None:
+        """Upload the static mesh, less the triangles entirely outside the current view."""
+        if self._static_source is None:
+            self._static = _Mesh(*_empty(), 0, dynamic=False)
+            return
+        v, colors, labels, f, closed_mask = self._static_source
+        codes = _outcodes(v, self._clip)
+        inside = (codes[f[:, 0]] & codes[f[:, 1]] & codes[f[:, 2]]) == 0
+        f = np.concatenate([f[inside & closed_mask], f[inside & ~closed_mask]])
+        n_closed = int((inside & closed_mask).sum())
+        self._static = _Mesh(v.astype(np.float32), colors, labels, f.astype(np.uint32), n_closed, dynamic=False)
+
+    def set_camera(self, scene) -> None:
+        """Look at the built scene from ``scene.camera`` (another view of the same build): the
+        static triangles are culled again for the new view; the people stay uploaded."""
+        self._platform.make_current()
+        self._aim(scene)
+        if self._static is not None:
+            self._static.delete()
+        self._upload_static()
 
     def _visible_ranges(self) -> np.ndarray:
         """Face ranges of the people whose bounding box touches the view, adjacent ones merged."""

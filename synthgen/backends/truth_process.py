@@ -21,6 +21,7 @@ import multiprocessing as mp
 import os
 import sys
 from dataclasses import replace
+from types import SimpleNamespace
 
 from synthgen.backends import BackendError, RenderSettings, get_backend
 from synthgen.scene.weather import Weather
@@ -51,6 +52,9 @@ def _serve(conn, settings: RenderSettings) -> None:
             try:
                 if kind == "build":
                     backend.build(*message[1:])
+                    conn.send(("ok", None))
+                elif kind == "camera":
+                    backend.set_camera(message[1])
                     conn.send(("ok", None))
                 elif kind == "render":
                     conn.send(("ok", backend.render_ground_truth(message[1])))
@@ -105,6 +109,12 @@ class GroundTruthProcess:
         if getattr(scene, "weather", None) is not None:
             scene = replace(scene, weather=Weather())
         self._conn.send(("build", scene, environment, people))
+        self._reply()
+
+    def set_camera(self, scene) -> None:
+        """Move the child's camera to ``scene.camera`` (another view of the built scene); only the
+        camera and the sun's elevation travel (what the child's ``set_camera`` reads)."""
+        self._conn.send(("camera", SimpleNamespace(camera=scene.camera, sun_elevation=scene.sun_elevation)))
         self._reply()
 
     def submit(self, people) -> None:

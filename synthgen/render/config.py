@@ -27,6 +27,8 @@ from synthgen.scene.weather import check_weather_mode
 
 MAX_CROWD = 5000
 MAX_PIXELS = 4096 * 4096
+MAX_VIEWS = 256       # cameras per scene build (--views)
+MAX_SEQUENCE_FRAMES = 10_000_000   # --sequences x --views x --frames: what one dataset may hold
 MAX_SEED = 2**63 - 1   # numpy's SeedSequence takes any non-negative int; JSON and MOT tools need int64
 
 
@@ -46,7 +48,12 @@ class RenderConfig:
         per sequence: ``mix`` (every shipped preset) or ``NAME:W,NAME:W`` (relative weights),
         see :func:`synthgen.scene.catalog.scene_mix`.
     sequences : int
-        Number of sequences (each with its own camera, crowd, hour).
+        Number of scene builds (each with its own crowd, hour and weather; with ``views``
+        1, one sequence each).
+    views : int
+        Cameras per build, 1..256 (:mod:`synthgen.scene.views`): each view is stored as its own
+        sequence, so the dataset holds ``sequences x views`` sequences; the build is sampled and
+        built once for all of them.  ``sequences x views x frames`` is at most 10,000,000.
     frames : int
         Frames per sequence.
     fps : float
@@ -101,6 +108,7 @@ class RenderConfig:
     hours: str = "day"
     scene: str = "festival_entrance"
     sequences: int = 2
+    views: int = 1
     frames: int = 1
     fps: float = 10.0
     resolution: tuple[int, int] = (320, 240)
@@ -139,6 +147,11 @@ class RenderConfig:
                 raise UsageError(f"--{name} {getattr(self, name)}: must be at least 1")
         if self.sequences > 100000 or self.frames > 100000:
             raise UsageError("--sequences and --frames must be at most 100000")
+        if not 1 <= int(self.views) <= MAX_VIEWS:
+            raise UsageError(f"--views {self.views}: must be between 1 and {MAX_VIEWS}")
+        if self.sequences * self.views * self.frames > MAX_SEQUENCE_FRAMES:
+            raise UsageError(f"--sequences {self.sequences} x --views {self.views} x --frames {self.frames}: "
+                             f"more than {MAX_SEQUENCE_FRAMES:,} frames")
         if not self.fps > 0:
             raise UsageError(f"--fps {self.fps}: must be positive")
         if not self.roi_max_depth > 0:
@@ -177,6 +190,8 @@ class RenderConfig:
             d.pop("people")   # and so do primitive-people datasets (the default before anny)
         if d.get("weather") == "clear":
             d.pop("weather")   # and clear-weather ones
+        if d.get("views") == 1:
+            d.pop("views")   # and single-view ones
         return d
 
 

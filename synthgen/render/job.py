@@ -1,9 +1,14 @@
-"""A render job and the work unit every executor runs: one sequence.
+"""A render job and the work unit every executor runs: one scene build and its views.
 
 :class:`RenderJob` is everything a worker needs to render sequences of one
 dataset, and it pickles, so the local, process and Ray executors all receive
-the same object and call the same :func:`render_sequence`.  Executors import
+the same object and call the same :func:`render_build`.  Executors import
 this module, never the pipeline that chooses between them.
+
+Under ``--views N`` build ``b`` is stored as sequences ``b*N .. b*N + N-1`` (one per
+view, :mod:`synthgen.scene.views`); with ``--views 1`` (the default) build and
+sequence are one.  The build is sampled and built in the backend once; each further
+view only moves the camera (``backend.set_camera``).
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ from synthgen.scene.model import Scene, people_geometry
 from synthgen.scene.presets import load_scene, pick_preset, preset_crowd
 from synthgen.scene.schema import Preset
 from synthgen.scene.sampling import sample_scene, sequence_seed
+from synthgen.scene.views import build_views
 from synthgen.scene.weather import sample_weather
 
 #: ``report(sequence, frame, visible_people)``, called after each completed frame
@@ -66,11 +72,30 @@ class RenderJob:
     presets: dict | None = None
     weights: dict | None = None
 
-    def preset_of(self, seq: int) -> Preset:
-        """Sequence ``seq``'s preset: the one preset, or the one drawn from the mix."""
+    def preset_of(self, build: int) -> Preset:
+        """Build ``build``'s preset: the one preset, or the one drawn from the mix."""
         if not self.weights:
             return self.preset
-        return self.presets[pick_preset(self.weights, self.config.seed, seq)]
+        return self.presets[pick_preset(self.weights, self.config.seed, build)]
+
+    @property
+    def builds(self) -> int:
+        """Scene builds of the dataset (``--sequences``)."""
+        return self.config.sequences
+
+    @property
+    def sequences(self) -> int:
+        """Sequences of the dataset: ``--sequences`` builds x ``--views``."""
+        return self.config.sequences * self.config.views
+
+    def build_of(self, seq: int) -> int:
+        """The build sequence ``seq`` is a view of."""
+        return seq // self.config.views
+
+    def sequences_of(self, build: int) -> list[int]:
+        """The sequences (one per view, in view order) of build ``build``."""
+        views = self.config.views
+        return list(range(build * views, (build + 1) * views))
 
     def crowd_of(self, preset: Preset) -> int:
         """People per sequence of ``preset``: ``--crowd``, else the preset's default; under a mix
@@ -87,17 +112,17 @@ class RenderJob:
         """The size the backend renders every sequence at (:func:`backend_size`)."""
         return backend_size(self.config, self.all_presets())
 
-    def scene(self, seq: int) -> Scene:
-        """Sample sequence ``seq``'s scene; a crowd that cannot fit is a :class:`UsageError`.
+    def scene(self, build: int) -> Scene:
+        """Sample build ``build``'s scene (its view 0); a crowd that cannot fit is a :class:`UsageError`.
 
         The weather is drawn from its own stream (``--weather``), so the scene is the same
         under any weather but for ``Scene.weather``."""
         width, height = self.config.resolution
-        preset = self.preset_of(seq)
+        preset = self.preset_of(build)
         crowd = self.crowd_of(preset)
-        weather = sample_weather(self.config.weather, self.config.seed, seq, indoor=preset.indoor)
+        weather = sample_weather(self.config.weather, self.config.seed, build, indoor=preset.indoor)
         try:
-            return sample_scene(preset, seed=sequence_seed(self.config.seed, seq), crowd=crowd,
+            return sample_scene(preset, seed=sequence_seed(self.config.seed, build), crowd=crowd,
                                 hours=self.hours, width=width, height=height, frames=self.config.frames,
                                 fps=self.config.fps, site=self.config.site, people=self.config.people,
                                 weather=weather)
@@ -112,36 +137,104 @@ class RenderJob:
         """Frames of sequence ``seq`` that the manifest lacks."""
         return [f for f in range(self.config.frames) if fmt.frame_key(seq, f) not in self.done]
 
+    def build_todo(self, build: int) -> bool:
+        """Whether some view of build ``build`` lacks frames."""
+        return any(self.todo(s) for s in self.sequences_of(build))
+
+    def views(self, build: int, scene: Scene | None = None) -> list[Scene]:
+        """The view scenes of build ``build``, saved as each view's ``scene.json``.
+
+        A build none of whose frames is complete is sampled afresh (``scene``: its view 0,
+        already sampled) and every view's ``scene.json`` is written before anything renders.
+        A build with complete frames continues the saved scenes (view 0's crowd, each view's
+        camera; a view without one is drawn), so new frames match the finished ones even if
+        the sampling code changed in between.
+        """
+        seqs = self.sequences_of(build)
+        saved = [fmt.sequence_dir(self.out, s) / fmt.SCENE_FILE for s in seqs]
+        started = any(len(self.todo(s)) < self.config.frames for s in seqs)
+        if started and saved[0].exists():
+            base = Scene.from_dict(fmt.read_json(saved[0]))
+            cameras = {v: Scene.from_dict(fmt.read_json(p)).camera for v, p in enumerate(saved) if p.exists()}
+            views = build_views(base, self.config.views, build, cameras, fresh=False)
+            missing = [(p, v) for p, v in zip(saved, views) if not p.exists()]
+        else:
+            views = build_views(scene if scene is not None else self.scene(build), self.config.views, build)
+            missing = list(zip(saved, views))
+        for path, view in missing:
+            fmt.write_json(path, view.to_dict())
+        return views
+
+
+def render_build(job: RenderJob, build: int, backend, scene: Scene | None = None,
+                 report: Report | None = None) -> tuple[int, int]:
+    """Render the missing frames of every view of build ``build`` with ``backend``, through the
+    ``--camera`` model.
+
+    The scene is built in the backend once (with the first view's pinhole camera and the
+    motion blur its camera model asks for); each later view only moves the camera
+    (``backend.set_camera``), and frames only move the people.  ``scene`` is the build's
+    view 0, already sampled.  Returns (frames rendered, visible people summed over them).
+    """
+    todo = [(s, job.todo(s)) for s in job.sequences_of(build)]
+    if not any(frames for _, frames in todo):
+        return 0, 0
+    views = job.views(build, scene)
+    posed = _posed_frames(views[0], len(views))
+    rendered = visible_sum = 0
+    built = False
+    for (seq, frames), view in zip(todo, views):
+        if not frames:
+            continue
+        camera = get_camera_model(job.config.camera).sequence(view, job.canvas(), job.config.frames)
+        render_camera = camera.render_camera(view.camera)
+        target = view if render_camera is view.camera else replace(view, camera=render_camera)
+        if built and hasattr(backend, "set_camera"):
+            backend.set_camera(target)
+        else:
+            backend.build(target, view.geometry(), posed(frames[0]))
+            built = True
+        n, visible = _render_view(job, view, seq, frames, backend, camera, posed, report)
+        rendered += n
+        visible_sum += visible
+    return rendered, visible_sum
+
 
 def render_sequence(job: RenderJob, seq: int, backend, scene: Scene | None = None,
                     report: Report | None = None) -> tuple[int, int]:
-    """Render the missing frames of one sequence with ``backend``, through the ``--camera`` model.
+    """Render the missing frames of sequence ``seq`` alone (``--views 1``: one build).
 
-    The scene is built in the backend once (with the pinhole camera and motion blur the
-    camera model asks for); later frames only move the people.
-    Returns (frames rendered, visible people summed over them).
+    ``scene`` is its scene, already sampled.  See :func:`render_build`.
     """
-    frames = job.todo(seq)
-    if not frames:
-        return 0, 0
-    saved = fmt.sequence_dir(job.out, seq) / fmt.SCENE_FILE
-    if len(frames) < job.config.frames and saved.exists():
-        # finishing a sequence: continue the saved scene, so new frames match the finished ones
-        # even if the sampling code changed in between
-        scene = Scene.from_dict(fmt.read_json(saved))
-    else:
-        scene = scene if scene is not None else job.scene(seq)
-        fmt.write_json(saved, scene.to_dict())
-    def posed(f: int) -> list:
-        return people_geometry(scene, f)
+    if job.config.views != 1:
+        raise ValueError("render_sequence renders --views 1 datasets; use render_build")
+    return render_build(job, seq, backend, scene, report)
 
-    geometry = posed(frames[0])
-    camera = get_camera_model(job.config.camera).sequence(scene, job.canvas(), job.config.frames)
-    render_camera = camera.render_camera(scene.camera)
-    backend.build(scene if render_camera is scene.camera else replace(scene, camera=render_camera),
-                  scene.geometry(), geometry)
+
+def _posed_frames(scene: Scene, views: int) -> Callable[[int], list]:
+    """``posed(frame)``: the people of ``scene`` posed at ``frame``; with several views the poses
+    of short sequences (up to :data:`POSE_CACHE_FRAMES` frames) are kept for every view."""
+    if views == 1 or len(scene.frames) > POSE_CACHE_FRAMES:
+        return lambda f: people_geometry(scene, f)
+    cache: dict[int, list] = {}
+
+    def posed(f: int) -> list:
+        if f not in cache:
+            cache[f] = people_geometry(scene, f)
+        return cache[f]
+    return posed
+
+
+#: Frames per sequence up to which the posed people are kept for all views of a build.
+POSE_CACHE_FRAMES = 8
+
+
+def _render_view(job: RenderJob, scene: Scene, seq: int, frames: list[int], backend, camera: SequenceCamera,
+                 posed: Callable[[int], list], report: Report | None) -> tuple[int, int]:
+    """Render ``frames`` of one view (sequence ``seq``) whose camera the backend has."""
     blur = _motion_blur(backend, scene, camera)
     try:
+        geometry = posed(frames[0])
         if not camera.stateful and not blur:
             return _render_overlapped(job, scene, seq, frames, backend, geometry, posed, camera, report)
         poses = _Poses(posed, len(scene.frames), scene.fps, blur, first=(frames[0], geometry))
@@ -236,6 +329,8 @@ def _motion_blur(backend, scene: Scene, camera: SequenceCamera) -> bool:
         and camera.shutter_s > 0
     if blur:
         backend.set_motion_blur(camera.shutter_s, scene.fps)
+    elif scene.build is not None and hasattr(backend, "set_motion_blur"):
+        backend.set_motion_blur(None, scene.fps)   # a later view of a build: sharp again
     camera.record_motion_blur(blur)
     return blur
 
@@ -296,6 +391,8 @@ def write_frame(out: Path, scene: Scene, seq: int, frame: int, result, roi_max_d
     people = people_annotations(scene, frame, result.instance, result.depth, geometry, lens=lens)
     meta = frame_metadata(scene, seq, frame, people, dist=dist, camera_effects=camera_effects)
     meta["weather"] = scene.weather.to_dict()
+    meta["build"] = scene.build if scene.build is not None else seq
+    meta["view"] = scene.view
     fmt.write_frame_files(out, seq, frame, rgb=result.rgb, depth=result.depth, instance=result.instance,
                           semantic=result.semantic, meta=meta, roi_max_depth=roi_max_depth)
     return sum(1 for p in people if p["bbox"] is not None)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from synthgen.render.job import RenderJob, Report, make_backend, render_sequence
+from synthgen.render.job import RenderJob, Report, make_backend, render_build
 from synthgen.scene.model import Scene
 
 
@@ -11,6 +11,6 @@ def render_local(job: RenderJob, tasks: list[int], report: Report, first_scene: 
     backend = make_backend(job.config)
     try:
         for k, seq in enumerate(tasks):
-            render_sequence(job, seq, backend, first_scene if k == 0 else None, report)
+            render_build(job, seq, backend, first_scene if k == 0 else None, report)
     finally:
         backend.close()

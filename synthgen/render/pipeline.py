@@ -156,7 +156,7 @@ def render_dataset(config: RenderConfig, progress: bool = True,
     get_backend(config.backend)
     job = RenderJob(Path(config.out), config, preset, crowd, config.hour_range(), frozenset(done),
                     presets if weights else None, weights)
-    tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
+    tasks = [build for build in range(job.builds) if job.build_todo(build)]   # builds, with their views
     # sample the first scene before writing anything: a crowd that cannot fit fails here
     first = (tasks[0], job.scene(tasks[0])) if tasks else (None, None)
 
@@ -173,7 +173,7 @@ def render_dataset(config: RenderConfig, progress: bool = True,
         if not (out / fmt.DATASET_FILE).exists():
             fmt.write_json(out / fmt.DATASET_FILE, header)
         job = RenderJob(out, config, preset, crowd, job.hours, frozenset(done), job.presets, job.weights)
-        tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
+        tasks = [build for build in range(job.builds) if job.build_todo(build)]
         first_scene = first[1] if tasks and tasks[0] == first[0] else None
         if device is not None and tasks and progress:   # --quiet: errors only
             print(f"synthgen render: device: {device.describe()}"
@@ -184,7 +184,7 @@ def render_dataset(config: RenderConfig, progress: bool = True,
 def _execute(job: RenderJob, tasks: list[int], first_scene, skipped: int, progress: bool,
              on_frame: Callable[[int, int], None] | None) -> RenderSummary:
     config = job.config
-    bar = _progress(config.sequences * config.frames, progress)
+    bar = _progress(job.sequences * config.frames, progress)
     bar.update(skipped)
     totals = {"rendered": 0, "visible": 0}
 
@@ -212,7 +212,7 @@ def _execute(job: RenderJob, tasks: list[int], first_scene, skipped: int, progre
             render_local(job, tasks, report, first_scene)
     except OutputError as exc:
         complete = len(job.refreshed().done)
-        total = config.sequences * config.frames
+        total = job.sequences * config.frames
         raise OutputError(f"{exc}; {complete} of {total} frames are complete in {job.out}; "
                           f"fix this, then run the same command with --resume to continue") from exc
     finally:

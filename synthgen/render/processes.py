@@ -17,7 +17,7 @@ import os
 import queue
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-from synthgen.render.job import RenderJob, Report, render_sequence, worker_backend
+from synthgen.render.job import RenderJob, Report, render_build, worker_backend
 
 _reports = None
 
@@ -31,8 +31,8 @@ def _init_worker(config, threads: int, reports, slots) -> None:
 
 def _render_task(job: RenderJob, seq: int) -> tuple[int, int]:
     # re-read the manifest: a retried sequence renders only the frames still missing
-    return render_sequence(job.refreshed(), seq, worker_backend(job.config),
-                           report=lambda s, f, v: _reports.put((s, f, v)))
+    return render_build(job.refreshed(), seq, worker_backend(job.config),
+                        report=lambda s, f, v: _reports.put((s, f, v)))
 
 
 def render_parallel(job: RenderJob, tasks: list[int], report: Report, workers: int, retries: int = 1) -> None:

@@ -15,11 +15,11 @@ from __future__ import annotations
 
 from synthgen.backends import CYCLES_BACKENDS
 from synthgen.errors import UsageError
-from synthgen.render.job import RenderJob, Report, render_sequence, worker_backend
+from synthgen.render.job import RenderJob, Report, render_build, worker_backend
 
 
-def _render_sequence_task(job: RenderJob, seq: int) -> tuple[int, int, int]:
-    rendered, visible = render_sequence(job.refreshed(), seq, worker_backend(job.config))
+def _render_build_task(job: RenderJob, seq: int) -> tuple[int, int, int]:
+    rendered, visible = render_build(job.refreshed(), seq, worker_backend(job.config))
     return seq, rendered, visible
 
 
@@ -45,7 +45,7 @@ def render_ray(job: RenderJob, tasks: list[int], report: Report, address: str, r
             raise UsageError(f"--device {job.config.device}: the Ray cluster at {address} has no GPUs")
         options["num_gpus"] = 1   # one GPU per task; Ray picks the node and hides the other GPUs
     # one CPU-wide task per worker node slot: Cycles itself uses every thread it gets
-    remote = ray.remote(**options)(_render_sequence_task)
+    remote = ray.remote(**options)(_render_build_task)
     try:
         pending = [remote.remote(job, seq) for seq in tasks]
         while pending:

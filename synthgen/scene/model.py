@@ -131,6 +131,14 @@ class Scene:
         Frames per second.
     weather : Weather
         The sequence's weather (:mod:`synthgen.scene.weather`); changes only the image.
+    build : int or None
+        Under ``--views N`` (N > 1): the scene build this view belongs to (its views share
+        ``seed``, the crowd, the hour and the weather; only ``camera`` differs).  None: the
+        sequence is its own build (``--views 1``), and ``scene.json`` omits both fields.
+    view : int
+        The view of the build, 0-based (:mod:`synthgen.scene.views`).
+    near_duplicate_of : int or None
+        The earlier view of the build this camera nearly repeats, where no other could be drawn.
     """
 
     preset: Preset
@@ -144,6 +152,9 @@ class Scene:
     frames: list[list[PersonState]]
     fps: float = 10.0
     weather: Weather = field(default_factory=Weather)
+    build: int | None = None
+    view: int = 0
+    near_duplicate_of: int | None = None
     #: Built geometry, cached by :func:`sample_scene` (not serialised; rebuilt from ``preset`` and ``seed``).
     environment: "Environment | None" = field(default=None, repr=False, compare=False)
     #: Rest shapes of ``--people anny`` bodies, built on first use by :func:`people_geometry`.
@@ -154,6 +165,12 @@ class Scene:
         if self.environment is None:
             self.environment = build_environment(self.preset, self.seed)
         return self.environment
+
+    @property
+    def camera_seed(self) -> int:
+        """Seed of this view's camera effects: ``seed`` for view 0 (so ``--views 1`` keeps its
+        effects), else one derived from (``seed``, view)."""
+        return view_seed(self.seed, self.view)
 
     @property
     def period(self) -> str:
@@ -176,6 +193,8 @@ class Scene:
             "people": [{"id": p.id, "group": p.group, "appearance": p.appearance.to_dict(),
                         **({"body": p.body} if p.body else {})} for p in self.people],
             "frames": [[s.to_dict() for s in states] for states in self.frames],
+            **({"build": self.build, "view": self.view} if self.build is not None else {}),
+            **({"near_duplicate_of": self.near_duplicate_of} if self.near_duplicate_of is not None else {}),
         }
 
     @classmethod
@@ -188,6 +207,8 @@ class Scene:
                            p.get("body")) for p in d["people"]],
             frames=[[PersonState.from_dict(s) for s in states] for states in d["frames"]],
             fps=float(d.get("fps", 10.0)), weather=Weather.from_dict(d.get("weather")),
+            build=None if d.get("build") is None else int(d["build"]), view=int(d.get("view", 0)),
+            near_duplicate_of=d.get("near_duplicate_of"),
         )
 
     def to_json(self) -> str:
@@ -196,6 +217,17 @@ class Scene:
     @classmethod
     def from_json(cls, text: str) -> "Scene":
         return cls.from_dict(json.loads(text))
+
+
+def view_seed(seed: int, view: int) -> int:
+    """Seed of view ``view`` of the build seeded ``seed`` (``seed`` itself for view 0)."""
+    if int(view) == 0:
+        return int(seed)
+    return int(np.random.SeedSequence([int(seed), VIEW_STREAM, int(view)]).generate_state(1)[0])
+
+
+#: The random stream of the extra views of a build: ``default_rng([seed, VIEW_STREAM, view])``.
+VIEW_STREAM = 9
 
 
 # --------------------------------------------------------------------------- geometry

@@ -110,21 +110,28 @@ def sample_scene(preset: Preset, *, seed: int, crowd: int, hours: tuple[float, f
         if slot.group == "queue" and pose.kind == "arms_raised":
             pose = humans.Pose("stand")
         states.append(PersonState(slot.position, slot.heading, pose))
-    props_points = [np.asarray(part.mesh.vertices) for part in environment.parts if part.semantic != "ground"]
-    camera = choose_camera(preset.camera, width, height, np.array([s.position for s in states]).reshape(-1, 2),
-                           environment.footprints, rng,
-                           np.concatenate(props_points) if props_points else np.empty((0, 3)),
-                           corners=environment.corners, extent=tuple(preset.ground.size),
-                           walls=environment.walls)
+    camera = draw_camera(preset, environment, states, width, height, rng)
     if frames == 1:
         tracks = [states]
     else:
         tracks = animate(people, states, radii, preset, free, frames, fps, np.random.default_rng([seed, 4]))
     if footprint is not None:
-        _choose_detail(people, tracks, camera)
+        choose_detail(people, tracks, [camera])
     return Scene(preset=preset, seed=seed, camera=camera, hour=hour, sun_elevation=elevation,
                  sun_azimuth=azimuth, site=site, people=people, frames=tracks, fps=fps,
                  weather=weather if weather is not None else Weather(), environment=environment)
+
+
+def draw_camera(preset: Preset, environment, states: list[PersonState], width: int, height: int,
+                rng: np.random.Generator) -> Camera:
+    """:func:`choose_camera` for a scene of ``preset``: the crowd at ``states`` (one frame), the
+    built ``environment``'s props, footprints, corners and walls (what every view of a build sees)."""
+    props_points = [np.asarray(part.mesh.vertices) for part in environment.parts if part.semantic != "ground"]
+    return choose_camera(preset.camera, width, height, np.array([s.position for s in states]).reshape(-1, 2),
+                         environment.footprints, rng,
+                         np.concatenate(props_points) if props_points else np.empty((0, 3)),
+                         corners=environment.corners, extent=tuple(preset.ground.size),
+                         walls=environment.walls)
 
 
 def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.ndarray, footprints: list[np.ndarray],
@@ -339,15 +346,19 @@ def _anny_bodies(people: list[Person], preset: Preset, seed: int):
     return footprint
 
 
-def _choose_detail(people: list[Person], tracks: list[list[PersonState]], camera: Camera) -> None:
-    """Level of detail of each anny body: from the largest projected height over the sequence."""
+def choose_detail(people: list[Person], tracks: list[list[PersonState]], cameras: list[Camera]) -> None:
+    """Level of detail of each anny body: from its largest projected height over the sequence
+    and over ``cameras`` (every view of a build: the bodies are built once for all of them)."""
     from synthgen.assets.bodies import anny_model
 
     for i, person in enumerate(people):
         xy = np.array([states[i].position for states in tracks])
         feet = np.concatenate([xy, np.zeros((len(xy), 1))], axis=1)
-        uv, z = project(np.concatenate([feet, feet + [0.0, 0.0, person.height]]), camera.K, camera.world_to_camera)
         n = len(xy)
-        ahead = (z[:n] > 0.05) & (z[n:] > 0.05)
-        span = np.abs(uv[:n, 1] - uv[n:, 1])[ahead].max() if ahead.any() else 0.0
+        span = 0.0
+        for camera in cameras:
+            uv, z = project(np.concatenate([feet, feet + [0.0, 0.0, person.height]]), camera.K,
+                            camera.world_to_camera)
+            ahead = (z[:n] > 0.05) & (z[n:] > 0.05)
+            span = max(span, float(np.abs(uv[:n, 1] - uv[n:, 1])[ahead].max()) if ahead.any() else 0.0)
         person.body["topology"] = anny_model.select_topology(float(span))

@@ -44,10 +44,11 @@ class CctvModel:
         return dataset_render_size(presets, width, height)
 
     def sequence(self, scene, canvas: tuple[int, int], frames: int) -> "CctvCamera":
-        effects = sample_camera_effects(scene.preset.camera_effects, scene.camera, seed=scene.seed,
+        # each view of a build has its own camera (scene.camera_seed is scene.seed for view 0)
+        effects = sample_camera_effects(scene.preset.camera_effects, scene.camera, seed=scene.camera_seed,
                                         sun_elevation=scene.sun_elevation, indoor=scene.preset.indoor,
                                         frames=frames, canvas=canvas)
-        camera = CctvCamera(effects, scene.camera, scene.seed, scene.fps)
+        camera = CctvCamera(effects, scene.camera, scene.camera_seed, scene.fps)
         camera.restart(0, EffectsState())
         return camera
 
