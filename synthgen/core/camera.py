@@ -157,8 +157,31 @@ def camera_range(ranges: Any, key: str) -> Any:
     return ranges.get(key) if isinstance(ranges, Mapping) else getattr(ranges, key, None)
 
 
+def draw_hfov(ranges: Any, rng: np.random.Generator, default: tuple[float, float] = (45.0, 90.0)) -> float:
+    """Draw a horizontal field of view (degrees) from ``[camera] hfov_deg``.
+
+    Uniform over ``hfov_deg``; with ``hfov_core_deg = [a, b]`` and ``hfov_core_share = s``
+    a share ``s`` of the draws falls in the core ``[a, b]`` and the rest spreads evenly over
+    the remainder of the range (a piecewise-uniform density, e.g. CCTV lenses: 20-100 deg with
+    most at 30-70).  Either way it takes exactly one uniform draw from ``rng``, so the draws
+    after it (roll, azimuth, ...) do not shift with the shape.
+    """
+    lo, hi = camera_range(ranges, "hfov_deg") or default
+    core = camera_range(ranges, "hfov_core_deg")
+    share = float(camera_range(ranges, "hfov_core_share") or 0.0)
+    if core is None or share <= 0.0:
+        return float(rng.uniform(lo, hi))
+    a, b = float(np.clip(core[0], lo, hi)), float(np.clip(core[1], lo, hi))
+    rest = (hi - lo) - (b - a)
+    if rest <= 0.0 or b <= a:
+        return float(rng.uniform(lo, hi))
+    cdf = [0.0, (1.0 - share) * (a - lo) / rest]
+    cdf += [cdf[1] + share, 1.0]
+    return float(np.interp(rng.uniform(0.0, 1.0), cdf, [lo, a, b, hi]))
+
+
 def sample_cctv_camera(width: int, height: int, ranges: Any, target_xy: np.ndarray,
-                       rng: np.random.Generator) -> Camera:
+                       rng: np.random.Generator, hfov: float | None = None, height_m: float | None = None) -> Camera:
     """Draw an elevated CCTV camera whose optical axis hits the ground at ``target_xy``.
 
     Parameters
@@ -169,14 +192,17 @@ def sample_cctv_camera(width: int, height: int, ranges: Any, target_xy: np.ndarr
         from the target towards the camera, degrees CCW from +x).
     target_xy : (2,) float
         Ground point the optical axis aims at.
+    hfov, height_m : float, optional
+        The lens (degrees) and mount height (metres), already chosen (:func:`choose_camera`
+        keeps them over its candidates); drawn here when None.
     """
     def draw(key: str, default: tuple[float, float]) -> float:
         lo, hi = camera_range(ranges, key) or default
         return float(rng.uniform(lo, hi))
 
-    h = draw("height_m", (3.0, 12.0))
+    h = draw("height_m", MAST_HEIGHT_M) if height_m is None else float(height_m)
     pitch = draw("pitch_deg", (15.0, 60.0))
-    hfov = draw("hfov_deg", (45.0, 90.0))
+    hfov = draw_hfov(ranges, rng) if hfov is None else float(hfov)
     roll = draw("roll_deg", (-3.0, 3.0))
     azimuth = draw("azimuth_deg", (0.0, 360.0))
     distance = h / np.tan(np.radians(pitch))
@@ -208,6 +234,9 @@ def sample_handheld_camera(width: int, height: int, ranges: Any, rng: np.random.
                   draw("pitch_deg", (-5.0, 25.0)), draw("roll_deg", (-4.0, 4.0)), "handheld")
 
 
+#: Default ``[camera] height_m`` of the ``mast`` mount, metres.
+MAST_HEIGHT_M = (3.0, 12.0)
+
 #: Camera mounts, in the order of a preset's ``[camera] mounts`` weights.
 MOUNTS: tuple[str, ...] = ("mast", "pole", "corner", "handheld")
 
@@ -227,8 +256,17 @@ def mount_range(ranges: Any, mount: str, key: str) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
+def mount_height_range(ranges: Any, mount: str) -> tuple[float, float]:
+    """The ``[lo, hi]`` height range of ``mount``, metres (``mast``: ``[camera] height_m``)."""
+    if mount == "mast":
+        lo, hi = camera_range(ranges, "height_m") or MAST_HEIGHT_M
+        return float(lo), float(hi)
+    return mount_range(ranges, mount, "height_m")
+
+
 def sample_mount_camera(mount: str, width: int, height: int, ranges: Any, target_xy: np.ndarray,
-                        rng: np.random.Generator, corners: np.ndarray | None = None) -> Camera | None:
+                        rng: np.random.Generator, corners: np.ndarray | None = None,
+                        hfov: float | None = None, height_m: float | None = None) -> Camera | None:
     """Draw a camera of ``mount`` that looks at ``target_xy``.
 
     ``mast`` is :func:`sample_cctv_camera`.  ``pole`` and ``handheld`` stand ``distance_m``
@@ -237,17 +275,19 @@ def sample_mount_camera(mount: str, width: int, height: int, ranges: Any, target
     from :class:`synthgen.scene.model.Environment`) that has the target ``distance_m`` away
     and within 60 degrees of its outward diagonal (so it looks away from its own walls), below the wall's top; ``None`` when no
     corner qualifies.  ``hfov_deg`` and ``roll_deg`` come from ``[camera]`` for every mount.
+    ``hfov`` and ``height_m``, when given, are the lens and mount height already chosen
+    (a corner camera still hangs below its wall's top).
     """
     if mount == "mast":
-        return sample_cctv_camera(width, height, ranges, target_xy, rng)
+        return sample_cctv_camera(width, height, ranges, target_xy, rng, hfov, height_m)
 
     def draw(key: str, default: tuple[float, float]) -> float:
         lo, hi = camera_range(ranges, key) or default
         return float(rng.uniform(lo, hi))
 
-    hfov = draw("hfov_deg", (45.0, 90.0))
+    hfov = draw_hfov(ranges, rng) if hfov is None else float(hfov)
     roll = draw("roll_deg", (-3.0, 3.0))
-    h = float(rng.uniform(*mount_range(ranges, mount, "height_m")))
+    h = float(rng.uniform(*mount_range(ranges, mount, "height_m"))) if height_m is None else float(height_m)
     pitch = float(rng.uniform(*mount_range(ranges, mount, "pitch_deg")))
     d_lo, d_hi = mount_range(ranges, mount, "distance_m")
     target = np.asarray(target_xy, dtype=float)

@@ -12,8 +12,8 @@ import dataclasses
 import numpy as np
 
 from synthgen.assets import humans, props
-from synthgen.core.camera import (MOUNTS, Camera, project, sample_cctv_camera, sample_handheld_camera,
-                                  sample_mount_camera, to_camera)
+from synthgen.core.camera import (MOUNTS, Camera, draw_hfov, mount_height_range, project, sample_cctv_camera,
+                                  sample_handheld_camera, sample_mount_camera, to_camera)
 from synthgen.core.polygons import points_in_polygon, sample_in_polygon
 from synthgen.core.timeofday import Site, sample_hour, sun_position
 from synthgen.scene.crowd import FreeSpace, PlacementError, place_crowd
@@ -141,7 +141,9 @@ def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.n
     """Sample a camera that watches the crowd.
 
     The mount (:data:`synthgen.core.camera.MOUNTS`) is drawn first from ``[camera] mounts``
-    (``mast`` alone when the table is absent), so the mix follows the preset's weights.
+    (``mast`` alone when the table is absent), so the mix follows the preset's weights; then
+    the lens (:func:`synthgen.core.camera.draw_hfov`) and the mount height, once, so their
+    distributions are the preset's whatever the candidates show.
     Candidates of that mount then aim at a point of the preset's target polygon, or
     (half the time) at the crowd: a 2 m cell drawn with probability proportional to the
     square of its head count, so dense groups are framed most.  The first candidate that
@@ -166,6 +168,10 @@ def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.n
     if weights is not None:
         p = np.array([float(getattr(weights, m)) for m in MOUNTS])
         mount = MOUNTS[int(rng.choice(len(MOUNTS), p=p / p.sum()))]
+    # the lens and the mount height are chosen once, before the candidates search where to aim:
+    # scoring candidates by the people they show would otherwise favour middling lenses and heights
+    hfov = draw_hfov(ranges, rng)
+    mount_height = float(rng.uniform(*mount_height_range(ranges, mount)))
     target_poly = np.asarray(ranges.target, dtype=float)
     dense = _dense_cells(people_xy)
     half = None if extent is None else np.asarray(extent, dtype=float) / 2.0 - 0.5
@@ -178,7 +184,7 @@ def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.n
             target = centres[rng.choice(len(centres), p=p)] + rng.normal(0, 1.0, 2)
         else:
             target = sample_in_polygon(target_poly, 1, rng)[0]
-        camera = sample_mount_camera(mount, width, height, ranges, target, rng, corners)
+        camera = sample_mount_camera(mount, width, height, ranges, target, rng, corners, hfov, mount_height)
         if camera is None:
             continue
         if half is not None and np.any(np.abs(camera.position[:2]) > half):
@@ -199,7 +205,7 @@ def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.n
         if _good_enough(score, len(people_xy)):
             break
     if best is None:   # every candidate stood in a prop: take a fresh mast camera anyway
-        best = sample_cctv_camera(width, height, ranges, sample_in_polygon(target_poly, 1, rng)[0], rng)
+        best = sample_cctv_camera(width, height, ranges, sample_in_polygon(target_poly, 1, rng)[0], rng, hfov)
     return best
 
 

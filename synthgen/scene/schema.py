@@ -102,6 +102,8 @@ class CameraRanges:
     height_m: Range | None = None
     pitch_deg: Range | None = None
     hfov_deg: Range | None = None
+    hfov_core_deg: Range | None = None    # where most fields of view lie (synthgen.core.camera.draw_hfov)
+    hfov_core_share: float = 0.0          # share of the draws in hfov_core_deg; 0: uniform over hfov_deg
     roll_deg: Range | None = None
     azimuth_deg: Range | None = None
     mounts: MountWeights | None = None
@@ -236,6 +238,7 @@ _LIMITS = {   # value ranges the code relies on, by key path suffix
     "crowd.cluster_fraction": (0.0, 1.0),
     "crowd.packed_fraction": (0.0, 1.0),
     "crowd.max": (1, 5000),
+    "camera.hfov_core_share": (0.0, 1.0),
     "camera.mounts.mast": (0.0, 1000.0),
     "camera.mounts.pole": (0.0, 1000.0),
     "camera.mounts.corner": (0.0, 1000.0),
@@ -275,6 +278,7 @@ _RANGE_LIMITS = {   # bounds of [lo, hi] ranges the code relies on, by key path 
     "far_field.town_azimuth_deg": (-360.0, 720.0),
     "far_field.town_distance_m": (250.0, 5000.0),
     "far_field.town_height_m": (2.0, 400.0),
+    "camera.hfov_core_deg": (1.0, 170.0),
     "pole.height_m": (0.5, 50.0),
     "corner.height_m": (0.5, 100.0),
     "handheld.height_m": (0.3, 3.0),

@@ -20,6 +20,9 @@ Writes into ``OUT`` (default ``DIR/inspect``):
   sky / ROI / beyond-ROI fractions, the share of frames with >= 1 % sky and with
   >= 1 % finite depth beyond ``roi_max_depth``, depth percentiles, and the preset
   and weather mix;
+* ``cameras.png``: one camera per sequence (:mod:`synthgen.tools.camera_stats`): histograms of
+  the horizontal field of view, the camera height and the pitch, by mount, and the number
+  of views and distinct scene builds (``--views``);
 
 and returns the numbers for the summary table (:meth:`InspectResult.table`).
 
@@ -39,6 +42,7 @@ import numpy as np
 
 from synthgen.tools import colorize
 from synthgen.tools.depth_histogram import add_depths, depth_percentiles, empty_counts, per_decade, plot_limits
+from synthgen.tools.camera_stats import CameraStats, camera_figure
 from synthgen.tools.world_stats import WorldStats, world_figure
 from synthgen.dataset import format as fmt
 from synthgen.dataset import Dataset, Frame, open_dataset
@@ -102,6 +106,7 @@ class InspectResult:
     visible_values: np.ndarray
     box_heights: np.ndarray
     world: WorldStats | None = None
+    cameras: CameraStats | None = None
 
     @property
     def all_depth(self) -> DepthStats:
@@ -147,6 +152,8 @@ class InspectResult:
                          f"{100 * (d.finite - d.beyond_roi) / max(d.finite, 1):.2f}% of finite depth"))
         if self.world is not None:
             rows.extend(self.world.table_rows())
+        if self.cameras is not None:
+            rows.extend(self.cameras.table_rows())
         width = max(len(k) for k, _ in rows)
         return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
 
@@ -217,7 +224,7 @@ def inspect_dataset(path: str | os.PathLike, out: str | os.PathLike | None = Non
         sequences=len(ds.sequences), resolution=resolution, periods=periods, roi_max_depth=ds.roi_max_depth,
         depth=depth_stats, people_per_frame=np.asarray(people, int), visible_per_frame=np.asarray(visible, int),
         visible_measure=measure, visible_values=np.asarray(vis_fraction if has_fraction else vis_pixels, float),
-        box_heights=np.asarray(box_h, int), world=world)
+        box_heights=np.asarray(box_h, int), world=world, cameras=sequence_cameras(frames))
 
     sample_frames = pick_samples(ds, frames, samples)
     pct = result.all_depth.percentiles((1, 99))
@@ -233,12 +240,24 @@ def inspect_dataset(path: str | os.PathLike, out: str | os.PathLike | None = Non
     _save(world_figure(world), out / "world.png")
     fmt.write_json(out / "world.json", world.to_dict())
     result.files.extend([out / "world.png", out / "world.json"])
+    _save(camera_figure(result.cameras), out / "cameras.png")
+    result.files.append(out / "cameras.png")
     if (ds.header.get("config") or {}).get("camera") == "cctv":
         sheet = camera_effects_sheet(ds, frames, min(samples, 4), tile_width)
         if sheet is not None:
             fmt.write_png(out / "camera_effects.png", sheet)
             result.files.append(out / "camera_effects.png")
     return result
+
+
+def sequence_cameras(frames: list[Frame]) -> CameraStats:
+    """The camera of every sequence (its first listed frame's metadata; the camera is static)."""
+    stats, seen = CameraStats(), set()
+    for frame in sorted(frames, key=lambda f: (f.sequence, f.index)):
+        if frame.sequence not in seen:
+            seen.add(frame.sequence)
+            stats.add(frame.meta)
+    return stats
 
 
 def camera_effects_sheet(ds: Dataset, frames: list[Frame], rows: int = 4,
