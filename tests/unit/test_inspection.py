@@ -21,7 +21,8 @@ def dataset(tmp_path):
 def test_inspect_writes_pictures_and_statistics(dataset, tmp_path):
     result = inspect_dataset(dataset, out=tmp_path / "insp", samples=4)
     names = sorted(p.name for p in result.files)
-    assert names == ["contact_sheet.png", "depth_histogram.png", "people.png", "world.json", "world.png"]
+    assert names == ["cameras.png", "contact_sheet.png", "depth_histogram.png", "people.png", "world.json",
+                     "world.png"]
     for p in (p for p in result.files if p.suffix == ".png"):
         img = cv2.imread(str(p), cv2.IMREAD_COLOR)
         assert img is not None and img.shape[0] > 100 and img.shape[1] > 300

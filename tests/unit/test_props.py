@@ -294,7 +294,7 @@ def test_preset_schema(preset):
     cam = cfg["camera"]
     for key in ("height_m", "pitch_deg", "hfov_deg", "roll_deg", "azimuth_deg"):
         assert len(cam[key]) == 2 and cam[key][0] <= cam[key][1], key
-    assert cam["height_m"][0] >= 3.0 and cam["height_m"][1] <= 12.0
+    assert cam["height_m"][0] >= 3.0 and cam["height_m"][1] <= 25.0   # CCTV masts: 3-25 m (docs/presets.md)
     assert 0 < cam["pitch_deg"][0] and cam["pitch_deg"][1] < 90
     crowd = cfg["crowd"]
     assert crowd["default"] > 0 and 0 <= crowd["queue_fraction"] + crowd["cluster_fraction"] <= 1
