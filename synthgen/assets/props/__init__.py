@@ -58,7 +58,7 @@ Every prop's pieces are merged into one mesh per (semantic, material) with
 from __future__ import annotations
 
 # importing the topic modules registers their kinds; the order fixes the order of PROP_KINDS
-from . import barriers, festival, street, room, furniture, storage, decor  # noqa: F401
+from . import barriers, festival, street, room, furniture, storage, decor, park  # noqa: F401
 from .base import PropGeometry
 from .farfield import build_far_field
 from .registry import PropKind, build_prop, kinds, prop_kind, register_prop, validate_prop
