@@ -312,7 +312,8 @@ def add_experiment_args(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
                         "repeatable")
     p.add_argument("--people-test", default=None, metavar="SYNTH_TEST",
                    help="held-out synthgen crowd dataset (other seed, a preset not in pre-training): "
-                        "people-level table")
+                        "people-level table; the --synthetic dataset itself splits by scene build (its test "
+                        "builds here, its train builds for pre-training)")
     p.add_argument("--people-limit", type=int, default=None, metavar="N",
                    help="people test: only the first N frames (default: all)")
     p.add_argument("--out", required=True, help="experiment folder (must be new or empty, unless --resume)")

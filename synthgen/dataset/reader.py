@@ -139,6 +139,39 @@ class Dataset:
         """Sequence numbers with at least one completed frame."""
         return sorted({int(e["sequence"]) for e in self._entries})
 
+    @property
+    def views(self) -> int:
+        """Cameras per scene build (``synthgen render --views``; 1 for a dataset rendered without it)."""
+        return int((self.header.get("config") or {}).get("views", 1))
+
+    def build_of(self, sequence: int) -> int:
+        """The scene build sequence ``sequence`` is a view of (``meta["build"]`` of its frames)."""
+        return int(sequence) // self.views
+
+    @property
+    def builds(self) -> list[int]:
+        """Scene builds with at least one completed frame."""
+        return sorted({self.build_of(s) for s in self.sequences})
+
+    def split_by_build(self, test_fraction: float = 0.2, seed: int = 0) -> tuple[list[int], list[int]]:
+        """(train, test) sequence numbers, split by scene build: every view of a build falls on
+        the same side, so no test scene (crowd, props, hour) is seen in training from another
+        camera.  A split by sequence (view) would leak the scene.
+
+        ``round(test_fraction * builds)`` builds (at least one, and one fewer than all where
+        there are two or more) are drawn for the test side by a permutation seeded ``seed``.
+        """
+        if not 0.0 <= test_fraction <= 1.0:
+            raise ValueError(f"test_fraction {test_fraction}: must lie in 0..1")
+        builds = self.builds
+        n = int(round(test_fraction * len(builds)))
+        if test_fraction > 0 and len(builds) >= 2:
+            n = min(max(n, 1), len(builds) - 1)
+        order = np.random.default_rng([int(seed), 22]).permutation(len(builds))
+        test = {builds[i] for i in order[:n]}
+        seqs = self.sequences
+        return ([s for s in seqs if self.build_of(s) not in test], [s for s in seqs if self.build_of(s) in test])
+
     def frames(self, sequence: int | Iterable[int] | None = None,
                hours: tuple[float, float] | None = None,
                min_people: int | None = None, max_people: int | None = None,

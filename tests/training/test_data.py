@@ -75,3 +75,19 @@ def test_bad_folders(tmp_path):
     fmt.write_json(tmp_path / fmt.DATASET_FILE, fmt.dataset_header({}, 20.0))
     with pytest.raises(UsageError, match="no completed frame"):
         SynthgenSource(tmp_path)
+
+
+def test_synthgen_source_splits_by_build(tmp_path):
+    import json
+
+    from synthgen.testing import write_fake_dataset
+
+    root = write_fake_dataset(tmp_path / "ds", sequences=10, frames=1)
+    header = json.loads((root / "dataset.json").read_text())
+    header["config"]["views"] = 2
+    (root / "dataset.json").write_text(json.dumps(header))
+    train, test = SynthgenSource(root, "train"), SynthgenSource(root, "test")
+    assert len(train) == 8 and len(test) == 2
+    builds = lambda src: {f.sequence // 2 for f in src.frames}   # noqa: E731
+    assert builds(train).isdisjoint(builds(test))
+    assert len(SynthgenSource(root)) == 10

@@ -126,3 +126,27 @@ def test_outdoor_presets_span_the_cctv_distribution():
     assert lo <= 3.0 and hi >= 20.0, (lo, hi)
     lo, hi = stats.span("pitch_deg")
     assert hi <= 65.0
+
+
+def _fake_views_dataset(root, builds: int, views: int):
+    import json
+
+    from synthgen.testing import write_fake_dataset
+
+    write_fake_dataset(root, sequences=builds * views, frames=1)
+    header = json.loads((root / "dataset.json").read_text())
+    header["config"]["views"] = views
+    (root / "dataset.json").write_text(json.dumps(header))
+    return root
+
+
+def test_open_dataset_splits_by_build(tmp_path):
+    from synthgen import open_dataset
+
+    ds = open_dataset(_fake_views_dataset(tmp_path / "ds", builds=5, views=2))
+    assert ds.views == 2 and ds.builds == [0, 1, 2, 3, 4] and ds.build_of(7) == 3
+    train, test = ds.split_by_build(0.2, seed=0)
+    assert len(test) == 2 and sorted(train + test) == list(range(10))
+    assert {s // 2 for s in train}.isdisjoint({s // 2 for s in test})   # both views of a build on one side
+    assert ds.split_by_build(0.2, seed=0) == (train, test)
+    assert open_dataset(_fake_views_dataset(tmp_path / "one", builds=3, views=1)).builds == [0, 1, 2]

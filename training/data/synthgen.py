@@ -19,6 +19,10 @@ from .checks import data_folder
 from .sample import DepthSample, RegisteredSource
 
 
+#: Share of a synthgen dataset's scene builds in its ``test`` split.
+BUILD_TEST_FRACTION = 0.2
+
+
 class SynthgenSource(RegisteredSource):
     """A synthgen dataset folder as a :class:`SampleSource`.
 
@@ -26,6 +30,11 @@ class SynthgenSource(RegisteredSource):
     ----------
     root : path-like
         Dataset folder (``dataset.json`` + ``manifest.jsonl`` + ``sequences/``).
+    split : {"all", "train", "test"}
+        ``train`` / ``test``: the frames of the train or test scene builds
+        (:meth:`synthgen.dataset.reader.Dataset.split_by_build`, 20 % of the builds
+        for test): all the views of one build fall on the same side, so a test scene is
+        never seen in training from another camera.
 
     Raises
     ------
@@ -36,7 +45,7 @@ class SynthgenSource(RegisteredSource):
     for a frame whose files are missing or corrupt.
     """
 
-    def __init__(self, root: str | os.PathLike) -> None:
+    def __init__(self, root: str | os.PathLike, split: str = "all") -> None:
         from synthgen import open_dataset
         from synthgen.dataset.format import FormatError
 
@@ -46,15 +55,23 @@ class SynthgenSource(RegisteredSource):
         except FormatError as exc:
             raise UsageError(f"data {root}: not a synthgen dataset ({exc})") from None
         self.root = root
-        self.frames = self.dataset.frames()
+        self.split = split
+        if split == "all":
+            self.frames = self.dataset.frames()
+        elif split in ("train", "test"):
+            train, test = self.dataset.split_by_build(BUILD_TEST_FRACTION)
+            self.frames = self.dataset.frames(sequence=train if split == "train" else test)
+        else:
+            raise UsageError(f"split {split!r}: synthgen data splits are all, train and test (by build)")
         if not self.frames:
-            raise UsageError(f"data {root}: the dataset has no completed frame (empty manifest)")
+            raise UsageError(f"data {root}: the dataset has no completed frame"
+                             + (" (empty manifest)" if split == "all" else f" in its {split} builds"))
         self._index = {(f.sequence, f.index): i for i, f in enumerate(self.frames)}
 
     kind = "synthgen"
-    splits = ("all",)
+    splits = ("all", "train", "test")
     split_by_default = False
-    no_split = "synthgen datasets have no split (use another dataset folder)"
+    no_split = "synthgen datasets split by scene build: all, train or test"
 
     @staticmethod
     def detect(path: Path) -> bool:
@@ -63,8 +80,8 @@ class SynthgenSource(RegisteredSource):
 
     @classmethod
     def open(cls, path: str | os.PathLike, split: str, **_: Any) -> "SynthgenSource":
-        """The dataset folder (it has no split)."""
-        return cls(path)
+        """The dataset folder, or its train / test builds."""
+        return cls(path, split)
 
     @property
     def roi_max_depth(self) -> float:

@@ -262,12 +262,17 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
         check_no_overlap(train_src, zero_shot[name], "fine-tuning")
     people_test = None
     if getattr(args, "people_test", None) is not None:
-        people_test = SynthgenSource(args.people_test)
         pt = Path(args.people_test).resolve()
-        for key, paths in synth_paths.items():
-            if str(pt) in paths:
-                raise UsageError(f"--people-test {args.people_test}: is also a pre-training dataset ({key}); "
-                                 f"it must be held out")
+        shared = [key for key, paths in synth_paths.items() if str(pt) in paths]
+        if shared and len(synth_paths[shared[0]]) > 1:
+            raise UsageError(f"--people-test {args.people_test}: is also part of the pre-training mix "
+                             f"({shared[0]}); it must be held out")
+        if shared:
+            # one dataset for both: split by scene build (a split by view would leak the scene)
+            synth[shared[0]] = SynthgenSource(args.people_test, "train")
+            people_test = SynthgenSource(args.people_test, "test")
+        else:
+            people_test = SynthgenSource(args.people_test)
     argv = getattr(args, "argv", None) or sys.argv
     plan = Plan(out=out, budget=args.budget, seeds=list(range(args.seeds)), arms=arms, skipped=skipped,
                 synthetic=Path(synthetic[0]) if synthetic else None, synthetic_indoor=None if args.synthetic_indoor is None else
