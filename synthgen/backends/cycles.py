@@ -183,6 +183,7 @@ class CyclesBackend:
         self._weather = Weather()
         self._frame_key = 0
         self._shutter_s: float | None = None   # motion blur of the RGB (set_motion_blur), None = sharp
+        self._posed = None   # the people list last posed (the same list again is not re-uploaded)
 
     # ------------------------------------------------------------------ build
 
@@ -191,6 +192,7 @@ class CyclesBackend:
         :meth:`set_motion_blur`)."""
         self._person_meshes.clear()
         self._shutter_s = None
+        self._posed = None
         _reset_blender()
         s = bpy.context.scene
         with _quiet():   # selecting Cycles probes for GPU libraries and prints about it
@@ -395,9 +397,12 @@ class CyclesBackend:
     def pose(self, people, velocities=None) -> None:
         """Move the people to this frame's geometry (rewrites vertex positions only) and, under
         motion blur, their vertex velocities (m/s, one (V, 3) array per person; None = still)."""
+        blur = self._shutter_s is not None
+        if people is self._posed and velocities is None and not blur:
+            return   # the same frame again (another view of it): no mesh update, Cycles syncs the camera only
+        self._posed = people
         if needs_weather(self._weather):   # rain streaks are drawn per frame, keyed by the people's pose
             self._frame_key = frame_key(person.vertices for person in people)
-        blur = self._shutter_s is not None
         for k, person in enumerate(people):
             mesh = self._person_meshes[person.id]
             mesh.vertices.foreach_set("co", np.ascontiguousarray(person.vertices, dtype=np.float32).ravel())
