@@ -342,6 +342,11 @@ def _ground_colors(xy: np.ndarray, material: str, rng: np.random.Generator) -> n
     wave = (np.sin(xy[:, 0] * 0.21 + phase[0]) * np.cos(xy[:, 1] * 0.17 + phase[1])
             + 0.5 * np.sin(xy[:, 0] * 0.57 + xy[:, 1] * 0.43 + phase[2]))
     jitter = rng.normal(0, 0.06, size=(len(xy), 1))
+    if material == "grass_worn":
+        # mown stripes 3 m wide, coarse enough for the vertex grid (and the raster backend, which
+        # shades vertex colours only), so a mown lawn stays striped into the distance
+        along = xy[:, 0] * np.cos(phase[3]) + xy[:, 1] * np.sin(phase[3])
+        wave = wave + 0.25 * np.sign(np.sin(along * np.pi / 3.0))
     return np.clip(base[None, :] * (1.0 + 0.22 * wave[:, None] + jitter), 0, 1)
 
 

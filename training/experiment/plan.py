@@ -260,19 +260,7 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
                                       depth_format=args.depth_format)
         zero_shot_paths[name] = str(Path(p).resolve())
         check_no_overlap(train_src, zero_shot[name], "fine-tuning")
-    people_test = None
-    if getattr(args, "people_test", None) is not None:
-        pt = Path(args.people_test).resolve()
-        shared = [key for key, paths in synth_paths.items() if str(pt) in paths]
-        if shared and len(synth_paths[shared[0]]) > 1:
-            raise UsageError(f"--people-test {args.people_test}: is also part of the pre-training mix "
-                             f"({shared[0]}); it must be held out")
-        if shared:
-            # one dataset for both: split by scene build (a split by view would leak the scene)
-            synth[shared[0]] = SynthgenSource(args.people_test, "train")
-            people_test = SynthgenSource(args.people_test, "test")
-        else:
-            people_test = SynthgenSource(args.people_test)
+    people_test = _people_test(getattr(args, "people_test", None), synth, synth_paths)
     argv = getattr(args, "argv", None) or sys.argv
     plan = Plan(out=out, budget=args.budget, seeds=list(range(args.seeds)), arms=arms, skipped=skipped,
                 synthetic=Path(synthetic[0]) if synthetic else None, synthetic_indoor=None if args.synthetic_indoor is None else
@@ -288,6 +276,24 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
     if resume and (out / "experiment.json").is_file():
         _check_resume(plan)
     return plan
+
+
+def _people_test(path: str | None, synth: dict[str, Any], synth_paths: dict[str, list[str]]) -> Any:
+    """The ``--people-test`` source (None without it).  The one ``--synthetic`` dataset given again
+    is split by scene build: its test builds here, its train builds (replacing it in ``synth``) for
+    pre-training; a split by view would leak the scene.  A dataset inside a pre-training mix is refused."""
+    from ..data.synthgen import SynthgenSource
+
+    if path is None:
+        return None
+    shared = [key for key, paths in synth_paths.items() if str(Path(path).resolve()) in paths]
+    if not shared:
+        return SynthgenSource(path)
+    if len(synth_paths[shared[0]]) > 1:
+        raise UsageError(f"--people-test {path}: is also part of the pre-training mix ({shared[0]}); "
+                         f"it must be held out")
+    synth[shared[0]] = SynthgenSource(path, "train")
+    return SynthgenSource(path, "test")
 
 
 def _check_resume(plan: Plan) -> None:
