@@ -434,7 +434,9 @@ class MaterialLibrary:
             bare = g.ramp(g.noise(vector, float(rng.uniform(0.15, 0.3)), 1.0),
                           0.62 - 0.1 * float(rng.uniform()), 0.7)
             base = g.mix(bare, base, (0.28, 0.22, 0.15))
-        return _Look(base, 0.95, height=g.noise(vector, 8.0, 0.0), bump=0.3, sheen=0.3)
+        # blades scatter little specular light: a low IOR level and a faint sheen keep a lawn green
+        # (and its mown stripes and patches visible) at grazing angles instead of sky-grey
+        return _Look(base, 0.95, height=g.noise(vector, 8.0, 0.0), bump=0.3, specular=0.2, sheen=0.1)
 
     def _look_grass_worn(self, g, color, vector, planar, rng) -> _Look:
         return self._look_grass(g, color, vector, planar, rng, worn=True)
