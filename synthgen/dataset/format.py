@@ -148,6 +148,11 @@ def write_json(path: str | os.PathLike, data: Any) -> None:
     write_text(path, json.dumps(data, indent=1, allow_nan=False, default=_json_default) + "\n")
 
 
+def json_default(obj: Any) -> Any:
+    """``json.dumps(default=...)`` of every JSON file synthgen writes: numpy arrays and scalars."""
+    return _json_default(obj)
+
+
 def _json_default(obj: Any) -> Any:
     if isinstance(obj, np.ndarray):
         return obj.tolist()

@@ -13,6 +13,7 @@ view only moves the camera (``backend.set_camera``).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
@@ -161,9 +162,43 @@ class RenderJob:
         else:
             views = build_views(scene if scene is not None else self.scene(build), self.config.views, build)
             missing = list(zip(saved, views))
-        for path, view in missing:
-            fmt.write_json(path, view.to_dict())
+        for path, text in zip((p for p, _ in missing), _scene_texts([v for _, v in missing])):
+            fmt.write_text(path, text)
         return views
+
+
+#: The keys of ``Scene.to_dict`` in which the views of one build differ.
+_VIEW_KEYS = frozenset({"camera", "build", "view", "near_duplicate_of"})
+
+
+def _scene_texts(views: list[Scene]) -> list[str]:
+    """``scene.json`` of each view: the bytes :func:`synthgen.dataset.format.write_json` writes,
+    with the keys the views share (preset, crowd, motion) encoded once for all of them.
+
+    ``json.dumps`` with an indent runs Python's slow encoder; a 200-person crowd takes a
+    noticeable share of a view's time, so its text is reused.  A value's text at the top
+    level is its own indented dump with every line after the first indented once more.
+    """
+    shared: dict[str, str] = {}
+
+    def encode(value) -> str:
+        text = json.dumps(value, indent=1, allow_nan=False, default=fmt.json_default)
+        return text.replace("\n", "\n ")
+
+    texts = []
+    for view in views:
+        data = view.to_dict()
+        items = []
+        for key, value in data.items():
+            if key in _VIEW_KEYS:
+                text = encode(value)
+            elif key not in shared:
+                text = shared[key] = encode(value)
+            else:
+                text = shared[key]
+            items.append(f" {json.dumps(key)}: {text}")
+        texts.append("{\n" + ",\n".join(items) + "\n}\n")
+    return texts
 
 
 def render_build(job: RenderJob, build: int, backend, scene: Scene | None = None,

@@ -150,3 +150,15 @@ def test_open_dataset_splits_by_build(tmp_path):
     assert {s // 2 for s in train}.isdisjoint({s // 2 for s in test})   # both views of a build on one side
     assert ds.split_by_build(0.2, seed=0) == (train, test)
     assert open_dataset(_fake_views_dataset(tmp_path / "one", builds=3, views=1)).builds == [0, 1, 2]
+
+
+def test_view_scene_json_text_is_write_json(build):
+    import json
+
+    from synthgen.dataset import format as fmt
+    from synthgen.render.job import _scene_texts
+
+    _, views = build
+    texts = _scene_texts(views + [build[0]])
+    for view, text in zip(views + [build[0]], texts):
+        assert text == json.dumps(view.to_dict(), indent=1, allow_nan=False, default=fmt.json_default) + "\n"
