@@ -33,6 +33,8 @@ PRESETS = ("festival_entrance", "plaza", "street", "station_square")
 SPECS = {
     "crowd_barrier": {"kind": "crowd_barrier", "start": [0.0, 0.0], "end": [10.0, 3.0]},
     "fence": {"kind": "fence", "points": [[0.0, 0.0], [10.0, 0.0], [10.0, 8.0]], "scrim": True, "color": [0.1, 0.3, 0.2]},
+    "kerb": {"kind": "kerb", "points": [[0.0, 0.0], [12.0, 0.0], [12.0, 6.0]], "height": 0.15},
+    "sign": {"kind": "sign", "position": [2.0, 1.0], "yaw_deg": 20.0, "style": "board"},
     "gate": {"kind": "gate", "position": [3.0, -2.0], "yaw_deg": 30.0, "width": 8.0, "lanes": 5},
     "tent": {"kind": "tent", "position": [5.0, 5.0], "yaw_deg": 90.0, "size": [6.0, 4.0, 3.5]},
     "food_stall": {"kind": "food_stall", "position": [-4.0, 2.0], "yaw_deg": 45.0},
@@ -48,7 +50,10 @@ SPECS = {
 
 TRIANGLE_LIMITS = {"tree": 3000, "stage": 10000, "gate": 12000, "bin": 500, "bench": 500,
                    "portable_toilet": 500, "lamp_post": 500, "flag": 600, "tent": 2000,
-                   "food_stall": 1500, "building": 6000, "crowd_barrier": 2000, "fence": 2000}
+                   "food_stall": 1500, "building": 6000, "crowd_barrier": 2000, "fence": 2000, "kerb": 500,
+                   "sign": 300}
+#: Kinds at ground level that people step over: no footprint, lower than 0.5 m.
+STEP_OVER = ("kerb",)
 
 
 def _load(name: str) -> dict:
@@ -88,7 +93,7 @@ def test_builds_with_valid_parts(built):
     zmin = min(np.asarray(p.mesh.vertices)[:, 2].min() for p in geo.parts)
     assert zmin >= -1e-6, f"{kind}: geometry below the ground"
     assert geo.height == pytest.approx(max(np.asarray(p.mesh.vertices)[:, 2].max() for p in geo.parts))
-    assert geo.height > 0.5
+    assert geo.height > (0.05 if kind in STEP_OVER else 0.5)
 
 
 def test_expected_semantics(built):
@@ -99,6 +104,7 @@ def test_expected_semantics(built):
         "crowd_barrier": {"fence"}, "fence": {"fence"}, "tent": {"tent"}, "stage": {"stage"},
         "lamp_post": {"pole"}, "tree": {"vegetation"}, "building": {"building"}, "gate": {"pole", "prop", "fence"},
         "food_stall": {"tent", "prop"}, "bin": {"prop"}, "bench": {"prop"}, "portable_toilet": {"prop"}, "flag": {"pole", "prop"},
+        "kerb": {"ground"}, "sign": {"pole", "prop"},
     }[kind]
     assert expected <= sems, f"{kind}: semantics {sems}"
     if kind == "crowd_barrier":
@@ -158,6 +164,9 @@ def _assert_footprints_cover_base(kind, geo):
 
 def test_footprints_ccw_convex_and_cover_base(built):
     kind, geo = built
+    if kind in STEP_OVER:
+        assert geo.footprints == []   # people step over a kerb: it blocks nobody
+        return
     _assert_footprints_cover_base(kind, geo)
 
 
@@ -570,7 +579,7 @@ WHERE = "preset scenes/x.toml: props[3]"
 def test_kinds_are_derived_from_the_registry():
     assert len(set(PROP_KINDS)) == len(PROP_KINDS), "a kind is registered once"
     assert PROP_KINDS == SEGMENT_KINDS + POINT_KINDS
-    assert set(SEGMENT_KINDS) == {"crowd_barrier", "fence"}
+    assert set(SEGMENT_KINDS) == {"crowd_barrier", "fence", "kerb"}
     assert set(INDOOR_KINDS) <= set(POINT_KINDS)
     for kind in PROP_KINDS:
         entry = prop_kind(kind)

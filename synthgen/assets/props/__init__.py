@@ -82,7 +82,7 @@ __all__ = [
 ]
 
 #: Every registered kind, segment kinds first.
-PROP_KINDS: tuple[str, ...] = kinds()
+PROP_KINDS: tuple[str, ...] = kinds(placement="segment") + kinds(placement="point")
 #: Kinds placed at ``position`` / ``yaw_deg`` (the ones ``[[scatter]]`` accepts).
 POINT_KINDS: tuple[str, ...] = kinds(placement="point")
 #: Kinds laid along ``start``/``end`` or ``points``.
