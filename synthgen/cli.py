@@ -10,9 +10,10 @@ import argparse
 import sys
 from typing import Callable, Sequence
 
-from synthgen.errors import DataError, SynthgenError, UsageError
+from synthgen.errors import DataError, Interrupted, SynthgenError, UsageError
+from synthgen.dataset.paths import check_output_path
 from synthgen.render.cameras import camera_names
-from synthgen.render.config import RenderConfig, parse_resolution
+from synthgen.render.config import RenderConfig, check_number, parse_resolution
 from synthgen.core.timeofday import Site
 
 
@@ -71,13 +72,15 @@ def _add_render(sub) -> None:
                         "sensor noise, exposure, white balance, compression, drawn per sequence from the "
                         "preset's [camera_effects])")
     p.add_argument("--people", default=d.people,
-                   help="body model: primitive (rigid lofted parts, default) or anny (skinned MakeHuman bodies)")
+                   help=f"body model: anny (skinned MakeHuman bodies) or primitive (rigid lofted parts); "
+                        f"default: {d.people}")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no device line")
     p.set_defaults(func=_run_render)
 
 
-def _run_render(args: argparse.Namespace) -> int:
-    config = RenderConfig(
+def render_config(args: argparse.Namespace) -> RenderConfig:
+    """The :class:`RenderConfig` of parsed ``synthgen render`` arguments (not yet validated)."""
+    return RenderConfig(
         crowd=args.crowd, hours=args.hours, scene=args.scene, sequences=args.sequences, views=args.views,
         frames=args.frames,
         fps=args.fps, resolution=parse_resolution(args.resolution), samples=args.samples, seed=args.seed,
@@ -86,9 +89,19 @@ def _run_render(args: argparse.Namespace) -> int:
         site=Site(args.latitude, args.longitude, args.date, args.timezone),
         overwrite=args.overwrite, resume=args.resume, workers=args.workers, ray=args.ray,
         camera=args.camera, people=args.people, quality=args.quality, device=args.device, weather=args.weather)
-    from synthgen.render.pipeline import render_dataset
 
-    summary = render_dataset(config, progress=not args.quiet)
+
+def _run_render(args: argparse.Namespace) -> int:
+    from synthgen.core import interrupts
+
+    config = render_config(args)
+    # from the start: a Ctrl-C during the imports below (some libraries swallow KeyboardInterrupt
+    # while they import) stops the render before anything is written
+    with interrupts.stopping_on_signals(lambda signum: f"synthgen render: {Interrupted(signum)} "
+                                                        f"before anything was written"):
+        from synthgen.render.pipeline import render_dataset
+
+        summary = render_dataset(config, progress=not args.quiet)
     print(summary)
     return 0
 
@@ -107,16 +120,17 @@ def _add_verify(sub) -> None:
 def _run_verify(args: argparse.Namespace) -> int:
     from synthgen.dataset.verify import repair, verify_dataset
 
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers {args.workers}: must be >= 1")
+    if args.workers is not None:
+        check_number("--workers", args.workers, 1, 1024, integer=True)
     report = verify_dataset(args.dir, workers=args.workers, progress=not args.quiet)
     print(report.format())
     if args.repair:
         dropped = repair(report)
-        if dropped or report.manifest_needs_rewrite:
+        if dropped or report.manifest_needs_rewrite or report.relisted:
+            listed = f" and with {len(report.relisted)} complete frames it had lost" if report.relisted else ""
             print(f"repaired: rewrote {args.dir}/manifest.jsonl without {len(dropped)} bad frames"
                   + (f" ({', '.join(dropped[:10])}{', ...' if len(dropped) > 10 else ''})" if dropped else "")
-                  + "; re-render them with: synthgen render ... --resume")
+                  + listed + "; re-render what is missing with: synthgen render ... --resume")
         else:
             print("repair: nothing to do")
     return 0 if report.ok else 1
@@ -139,10 +153,10 @@ def _add_inspect(sub) -> None:
 def _run_inspect(args: argparse.Namespace) -> int:
     from synthgen.tools.inspect import inspect_dataset
 
-    if args.samples < 1:
-        raise UsageError(f"--samples {args.samples}: must be >= 1")
-    if args.max_frames is not None and args.max_frames < 1:
-        raise UsageError(f"--max-frames {args.max_frames}: must be >= 1")
+    check_number("--samples", args.samples, 1, 1000, integer=True)
+    if args.max_frames is not None:
+        check_number("--max-frames", args.max_frames, 1, 10**9, integer=True)
+    check_output_path(args.out if args.out is not None else f"{args.dir}/inspect")
     try:
         result = inspect_dataset(args.dir, out=args.out, samples=args.samples, max_frames=args.max_frames,
                                  progress=not args.quiet)
@@ -174,8 +188,8 @@ def _add_export(sub) -> None:
 def _run_export(args: argparse.Namespace) -> int:
     from synthgen.tools.exports import export
 
-    if args.shard_size < 1:
-        raise UsageError(f"--shard-size {args.shard_size}: must be >= 1")
+    check_number("--shard-size", args.shard_size, 1, 10**7, integer=True)
+    check_output_path(args.out)
     try:
         result = export(args.format, args.dir, args.out, images=args.images, shard_size=args.shard_size,
                         overwrite=args.overwrite, progress=not args.quiet)
@@ -203,10 +217,19 @@ def _add_preview(sub) -> None:
 
 
 def _run_preview(args: argparse.Namespace) -> int:
-    from synthgen.tools.preview import write_preview
+    from synthgen.tools.preview import PREVIEW_FPS, write_preview
 
+    check_number("--sequence", args.sequence, 0, 9999, integer=True)
+    if args.fps is not None:
+        check_number("--fps", args.fps, *PREVIEW_FPS)
+    if args.max_frames is not None:
+        check_number("--max-frames", args.max_frames, 1, 10**9, integer=True)
     out = args.out or f"{args.dir}/preview_{args.sequence:04d}.gif"
-    path = write_preview(args.dir, out, args.sequence, args.fps, args.max_frames)
+    check_output_path(out, kind="file")
+    try:
+        path = write_preview(args.dir, out, args.sequence, args.fps, args.max_frames)
+    except DataError as exc:
+        raise DataError(f"{exc} (run: synthgen verify {args.dir})") from None
     print(f"wrote {path}")
     return 0
 
@@ -270,11 +293,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         if unknown:
             parser.error(f"unrecognized arguments: {' '.join(unknown)}")
         return int(args.func(args) or 0)
+    except Interrupted as exc:   # Ctrl-C or SIGTERM during a render: frames complete, and --resume
+        print(f"synthgen {args.command}: {exc}", file=sys.stderr)
+        return exc.exit_code
     except SynthgenError as exc:
         print(f"synthgen {args.command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:
-        print("interrupted; completed frames are in the manifest (use --resume)", file=sys.stderr)
+    except KeyboardInterrupt:   # Ctrl-C outside a render's own handling: nothing half-written stays
+        hint = "; completed frames are in the manifest (use --resume)" if args.command == "render" else ""
+        print(f"synthgen {args.command}: interrupted{hint}", file=sys.stderr)
         return 130
 
 
