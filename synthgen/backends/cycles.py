@@ -333,6 +333,7 @@ class CyclesBackend:
         self._weather = Weather()
         self._frame_key = 0
         self._shutter_s: float | None = None   # motion blur of the RGB (set_motion_blur), None = sharp
+        self._posed = None   # the people list last posed (the same list again is not re-uploaded)
         _break_flag()
         interrupts.add_breaker(_request_break)   # Ctrl-C cancels the render in flight
 
@@ -343,6 +344,7 @@ class CyclesBackend:
         :meth:`set_motion_blur`)."""
         self._person_meshes.clear()
         self._shutter_s = None
+        self._posed = None
         _reset_blender()
         s = bpy.context.scene
         with _quiet():   # selecting Cycles probes for GPU libraries and prints about it
@@ -430,15 +432,33 @@ class CyclesBackend:
     def _camera(self, s, camera) -> None:
         data = bpy.data.cameras.new("cctv")
         data.sensor_fit = "HORIZONTAL"
-        data.angle = np.radians(camera.hfov_deg)
         data.clip_start = 0.05
         data.clip_end = 1e5
         obj = bpy.data.objects.new("cctv", data)
         s.collection.objects.link(obj)
+        self._aim_camera(obj, camera)
+        s.camera = obj
+
+    @staticmethod
+    def _aim_camera(obj, camera) -> None:
+        obj.data.angle = np.radians(camera.hfov_deg)
         # OpenCV camera axes (x right, y down, z forward) -> Blender's (x right, y up, -z forward)
         flip = np.diag([1.0, -1.0, -1.0, 1.0])
         obj.matrix_world = mathutils.Matrix((camera.camera_to_world @ flip).tolist())
-        s.camera = obj
+
+    def set_camera(self, scene) -> None:
+        """Move the built scene's camera to ``scene.camera`` (another view of the same build:
+        ``scene`` differs from the built one in its camera only).  The geometry, materials and
+        Cycles' persistent data stay; the camera's night floodlight follows it."""
+        s = bpy.context.scene
+        self._K = np.asarray(scene.camera.K, dtype=float)
+        self._R = np.asarray(scene.camera.world_to_camera, dtype=np.float64)[:3, :3]   # the normal pass rotates with it
+        self._aim_camera(s.camera, scene.camera)
+        mast = bpy.data.objects.get("mast")
+        if mast is not None:
+            self._aim_mast_light(mast, scene.camera, scene.sun_elevation)
+        if self._truth is not None:
+            self._truth.set_camera(scene)
 
     def _world(self, s, scene) -> None:
         world = bpy.data.worlds.new("sky")
@@ -470,17 +490,21 @@ class CyclesBackend:
     def _mast_light(self, s, camera, elevation: float) -> None:
         """CCTV cameras hang on lighting masts: a floodlight just above the camera at night."""
         data = bpy.data.lights.new("mast", "SPOT")
-        height = float(camera.position[2])
-        night = float(np.clip(-elevation / 8.0, 0.0, 1.0))
-        data.energy = (60.0 + 25.0 * height * height) * night
         data.color = (1.0, 0.9, 0.75)
-        data.spot_size = np.radians(min(camera.hfov_deg + 30.0, 170.0))
         data.spot_blend = 0.6
         data.shadow_soft_size = 0.3
         obj = bpy.data.objects.new("mast", data)
+        self._aim_mast_light(obj, camera, elevation)
+        s.collection.objects.link(obj)
+
+    @staticmethod
+    def _aim_mast_light(obj, camera, elevation: float) -> None:
+        height = float(camera.position[2])
+        night = float(np.clip(-elevation / 8.0, 0.0, 1.0))
+        obj.data.energy = (60.0 + 25.0 * height * height) * night
+        obj.data.spot_size = np.radians(min(camera.hfov_deg + 30.0, 170.0))
         obj.location = tuple(float(x) for x in camera.position + np.array([0.0, 0.0, 0.6]))
         obj.rotation_euler = mathutils.Vector(camera.rotation[2].tolist()).to_track_quat("-Z", "Y").to_euler()
-        s.collection.objects.link(obj)
 
     def _light(self, s, k: int, light) -> None:
         kind = {"point": "POINT", "spot": "SPOT", "area": "AREA"}.get(light.kind, "POINT")
@@ -533,9 +557,12 @@ class CyclesBackend:
         motion blur, their vertex velocities (m/s, one (V, 3) array per person; None = still);
         with the ``motion`` pass, ``motion`` is one ``(fw, bw)`` pair of (V, 3) world displacements
         (metres) to the next and the previous frame per person (None = still)."""
+        blur = self._shutter_s is not None
+        if people is self._posed and velocities is None and motion is None and not blur:
+            return   # the same frame again (another view of it): no mesh update, Cycles syncs the camera only
+        self._posed = people
         if needs_weather(self._weather):   # rain streaks are drawn per frame, keyed by the people's pose
             self._frame_key = frame_key(person.vertices for person in people)
-        blur = self._shutter_s is not None
         for k, person in enumerate(people):
             mesh = self._person_meshes[person.id]
             mesh.vertices.foreach_set("co", np.ascontiguousarray(person.vertices, dtype=np.float32).ravel())

@@ -36,6 +36,7 @@ MAX_SEED = 2**63 - 1   # numpy's SeedSequence takes any non-negative int; JSON a
 LIMITS: dict[str, tuple[float, float]] = {
     "--crowd": (0, MAX_CROWD),
     "--sequences": (1, 100_000),
+    "--views": (1, 256),
     "--frames": (1, 100_000),
     "--fps": (0.01, 1000.0),
     "--samples": (1, 65_536),
@@ -69,7 +70,12 @@ class RenderConfig:
         per sequence: ``mix`` (every shipped preset) or ``NAME:W,NAME:W`` (relative weights),
         see :func:`synthgen.scene.catalog.scene_mix`.
     sequences : int
-        Number of sequences (each with its own camera, crowd, hour).
+        Number of scene builds (each with its own crowd, hour and weather; with ``views``
+        1, one sequence each).
+    views : int
+        Cameras per build, 1..256 (:mod:`synthgen.scene.views`): each view is stored as its own
+        sequence, so the dataset holds ``sequences x views`` sequences; the build is sampled and
+        built once for all of them.  ``views`` joins the derived totals (:func:`check_totals`).
     frames : int
         Frames per sequence.
     fps : float
@@ -126,6 +132,7 @@ class RenderConfig:
     hours: str = "day"
     scene: str = "festival_entrance"
     sequences: int = 2
+    views: int = 1
     frames: int = 1
     fps: float = 10.0
     resolution: tuple[int, int] = (320, 240)
@@ -152,7 +159,8 @@ class RenderConfig:
 
     def validate(self) -> None:
         """Raise :class:`UsageError` for the first invalid field (writes nothing)."""
-        for flag, value in (("--crowd", self.crowd), ("--sequences", self.sequences), ("--frames", self.frames),
+        for flag, value in (("--crowd", self.crowd), ("--sequences", self.sequences), ("--views", self.views),
+                            ("--frames", self.frames),
                             ("--samples", self.samples), ("--seed", self.seed), ("--workers", self.workers)):
             if value is not None:
                 check_number(flag, value, integer=True)
@@ -200,6 +208,8 @@ class RenderConfig:
             d["passes"] = list(self.passes)
         else:
             d.pop("passes")    # and those without --passes
+        if d.get("views") == 1:
+            d.pop("views")   # and single-view ones
         return d
 
 
@@ -239,14 +249,15 @@ def check_totals(config: "RenderConfig", crowd: int | None = None) -> None:
     """Cap the derived totals (:data:`MAX_TOTAL_FRAMES`, :data:`MAX_TOTAL_PIXELS`,
     :data:`MAX_PERSON_FRAMES`), naming the flags that make them; ``crowd`` is the people per
     sequence once known (the preset's default when ``--crowd`` is not given)."""
-    frames = int(config.sequences) * int(config.frames)
+    frames = int(config.sequences) * int(config.views) * int(config.frames)
+    named = f"--sequences {config.sequences} x " + (f"--views {config.views} x " if config.views != 1 else "") \
+        + f"--frames {config.frames}"
     if frames > MAX_TOTAL_FRAMES:
-        raise UsageError(f"--sequences {config.sequences} x --frames {config.frames} = {frames} frames: "
-                         f"at most {MAX_TOTAL_FRAMES} frames per dataset")
+        raise UsageError(f"{named} = {frames} frames: at most {MAX_TOTAL_FRAMES} frames per dataset")
     w, h = config.resolution
     pixels = frames * int(w) * int(h)
     if pixels > MAX_TOTAL_PIXELS:
-        raise UsageError(f"--sequences {config.sequences} x --frames {config.frames} x --resolution {w}x{h} = "
+        raise UsageError(f"{named} x --resolution {w}x{h} = "
                          f"{pixels:.3g} pixels: at most {MAX_TOTAL_PIXELS:.0e} per dataset")
     people = config.crowd if crowd is None else crowd
     if people is not None and int(people) * int(config.frames) > MAX_PERSON_FRAMES:

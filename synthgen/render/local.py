@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from synthgen.core import interrupts
-from synthgen.render.job import RenderJob, Report, make_backend, render_sequence
+from synthgen.render.job import RenderJob, Report, make_backend, render_build
 from synthgen.scene.model import Scene
 
 
@@ -17,6 +17,6 @@ def render_local(job: RenderJob, tasks: list[int], report: Report, first_scene: 
     try:
         for k, seq in enumerate(tasks):
             interrupts.check()
-            render_sequence(job, seq, backend, first_scene if k == 0 else None, reported)
+            render_build(job, seq, backend, first_scene if k == 0 else None, reported)
     finally:
         backend.close()

@@ -144,7 +144,7 @@ def _stopped(config: RenderConfig, signum: int) -> str:
     """The one line of an interrupted render: frames complete, and how to continue."""
     out = Path(config.out)
     complete = len(fmt.read_manifest(out)) if (out / fmt.DATASET_FILE).exists() else 0
-    total = config.sequences * config.frames
+    total = config.sequences * config.views * config.frames
     if not complete and not (out / fmt.DATASET_FILE).exists():
         return f"{Interrupted(signum)} before anything was written"
     return (f"{Interrupted(signum)}; {complete} of {total} frames are complete in {out}; "
@@ -216,7 +216,7 @@ def plan_render(config: RenderConfig) -> RenderPlan:
     get_backend(config.backend)
     job = RenderJob(Path(config.out), config, preset, crowd, config.hour_range(), frozenset(done),
                     presets if weights else None, weights)
-    tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
+    tasks = [build for build in range(job.builds) if job.build_todo(build)]   # builds, with their views
     # sample the first scene before writing anything: a crowd that cannot fit fails here
     first = (tasks[0], job.scene(tasks[0])) if tasks else (None, None)
     return RenderPlan(config, device, header, job, first)
@@ -243,7 +243,7 @@ def _render_dataset(config: RenderConfig, progress: bool,
                 _write_header(out, header)
             job = RenderJob(out, config, job.preset, job.crowd, job.hours, frozenset(done), job.presets,
                             job.weights)
-            tasks = [seq for seq in range(config.sequences) if job.todo(seq)]
+            tasks = [build for build in range(job.builds) if job.build_todo(build)]   # builds, with their views
             first_scene = first[1] if tasks and tasks[0] == first[0] else None
             if device is not None and tasks and progress:   # --quiet: errors only
                 print(f"synthgen render: device: {device.describe()}"
@@ -279,7 +279,7 @@ def _remove_if_empty(out: Path) -> None:
 def _execute(job: RenderJob, tasks: list[int], first_scene, skipped: int, progress: bool,
              on_frame: Callable[[int, int], None] | None) -> RenderSummary:
     config = job.config
-    bar = _progress(config.sequences * config.frames, progress)
+    bar = _progress(job.sequences * config.frames, progress)
     bar.update(skipped)
     totals = {"rendered": 0, "visible": 0}
 
@@ -307,7 +307,7 @@ def _execute(job: RenderJob, tasks: list[int], first_scene, skipped: int, progre
             render_local(job, tasks, report, first_scene)
     except OutputError as exc:
         complete = len(job.refreshed().done)
-        total = config.sequences * config.frames
+        total = job.sequences * config.frames
         raise OutputError(f"{exc}; {complete} of {total} frames are complete in {job.out}; "
                           f"fix this, then run the same command with --resume to continue") from exc
     finally:

@@ -23,7 +23,7 @@ import signal
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 from synthgen.core import interrupts
-from synthgen.render.job import RenderJob, Report, render_sequence, worker_backend
+from synthgen.render.job import RenderJob, Report, render_build, worker_backend
 
 _reports = None
 
@@ -43,7 +43,7 @@ def _render_task(job: RenderJob, seq: int) -> tuple[int, int]:
 
     interrupts.check()
     # re-read the manifest: a retried sequence renders only the frames still missing
-    return render_sequence(job.refreshed(), seq, worker_backend(job.config), report=reported)
+    return render_build(job.refreshed(), seq, worker_backend(job.config), report=reported)
 
 
 class _Signaller:

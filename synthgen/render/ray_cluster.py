@@ -20,11 +20,11 @@ from __future__ import annotations
 from synthgen.backends import CYCLES_BACKENDS
 from synthgen.core import interrupts
 from synthgen.errors import UsageError
-from synthgen.render.job import RenderJob, Report, render_sequence, worker_backend
+from synthgen.render.job import RenderJob, Report, render_build, worker_backend
 
 
 def _render_sequence_task(job: RenderJob, seq: int) -> tuple[int, int, int]:
-    rendered, visible = render_sequence(job.refreshed(), seq, worker_backend(job.config))
+    rendered, visible = render_build(job.refreshed(), seq, worker_backend(job.config))
     return seq, rendered, visible
 
 

@@ -12,8 +12,8 @@ import dataclasses
 import numpy as np
 
 from synthgen.assets import humans, props
-from synthgen.core.camera import (MOUNTS, Camera, project, sample_cctv_camera, sample_handheld_camera,
-                                  sample_mount_camera, to_camera)
+from synthgen.core.camera import (MOUNTS, Camera, draw_hfov, mount_height_range, project, sample_cctv_camera,
+                                  sample_handheld_camera, sample_mount_camera, to_camera)
 from synthgen.core.polygons import points_in_polygon, sample_in_polygon
 from synthgen.core.timeofday import Site, sample_hour, sun_position
 from synthgen.scene.crowd import FreeSpace, PlacementError, place_crowd
@@ -110,21 +110,28 @@ def sample_scene(preset: Preset, *, seed: int, crowd: int, hours: tuple[float, f
         if slot.group == "queue" and pose.kind == "arms_raised":
             pose = humans.Pose("stand")
         states.append(PersonState(slot.position, slot.heading, pose))
-    props_points = [np.asarray(part.mesh.vertices) for part in environment.parts if part.semantic != "ground"]
-    camera = choose_camera(preset.camera, width, height, np.array([s.position for s in states]).reshape(-1, 2),
-                           environment.footprints, rng,
-                           np.concatenate(props_points) if props_points else np.empty((0, 3)),
-                           corners=environment.corners, extent=tuple(preset.ground.size),
-                           walls=environment.walls)
+    camera = draw_camera(preset, environment, states, width, height, rng)
     if frames == 1:
         tracks = [states]
     else:
         tracks = animate(people, states, radii, preset, free, frames, fps, np.random.default_rng([seed, 4]))
     if footprint is not None:
-        _choose_detail(people, tracks, camera)
+        choose_detail(people, tracks, [camera])
     return Scene(preset=preset, seed=seed, camera=camera, hour=hour, sun_elevation=elevation,
                  sun_azimuth=azimuth, site=site, people=people, frames=tracks, fps=fps,
                  weather=weather if weather is not None else Weather(), environment=environment)
+
+
+def draw_camera(preset: Preset, environment, states: list[PersonState], width: int, height: int,
+                rng: np.random.Generator) -> Camera:
+    """:func:`choose_camera` for a scene of ``preset``: the crowd at ``states`` (one frame), the
+    built ``environment``'s props, footprints, corners and walls (what every view of a build sees)."""
+    props_points = [np.asarray(part.mesh.vertices) for part in environment.parts if part.semantic != "ground"]
+    return choose_camera(preset.camera, width, height, np.array([s.position for s in states]).reshape(-1, 2),
+                         environment.footprints, rng,
+                         np.concatenate(props_points) if props_points else np.empty((0, 3)),
+                         corners=environment.corners, extent=tuple(preset.ground.size),
+                         walls=environment.walls)
 
 
 def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.ndarray, footprints: list[np.ndarray],
@@ -134,7 +141,9 @@ def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.n
     """Sample a camera that watches the crowd.
 
     The mount (:data:`synthgen.core.camera.MOUNTS`) is drawn first from ``[camera] mounts``
-    (``mast`` alone when the table is absent), so the mix follows the preset's weights.
+    (``mast`` alone when the table is absent), so the mix follows the preset's weights; then
+    the lens (:func:`synthgen.core.camera.draw_hfov`) and the mount height, once, so their
+    distributions are the preset's whatever the candidates show.
     Candidates of that mount then aim at a point of the preset's target polygon, or
     (half the time) at the crowd: a 2 m cell drawn with probability proportional to the
     square of its head count, so dense groups are framed most.  The first candidate that
@@ -159,6 +168,10 @@ def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.n
     if weights is not None:
         p = np.array([float(getattr(weights, m)) for m in MOUNTS])
         mount = MOUNTS[int(rng.choice(len(MOUNTS), p=p / p.sum()))]
+    # the lens and the mount height are chosen once, before the candidates search where to aim:
+    # scoring candidates by the people they show would otherwise favour middling lenses and heights
+    hfov = draw_hfov(ranges, rng)
+    mount_height = float(rng.uniform(*mount_height_range(ranges, mount)))
     target_poly = np.asarray(ranges.target, dtype=float)
     dense = _dense_cells(people_xy)
     half = None if extent is None else np.asarray(extent, dtype=float) / 2.0 - 0.5
@@ -171,7 +184,7 @@ def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.n
             target = centres[rng.choice(len(centres), p=p)] + rng.normal(0, 1.0, 2)
         else:
             target = sample_in_polygon(target_poly, 1, rng)[0]
-        camera = sample_mount_camera(mount, width, height, ranges, target, rng, corners)
+        camera = sample_mount_camera(mount, width, height, ranges, target, rng, corners, hfov, mount_height)
         if camera is None:
             continue
         if half is not None and np.any(np.abs(camera.position[:2]) > half):
@@ -192,7 +205,7 @@ def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.n
         if _good_enough(score, len(people_xy)):
             break
     if best is None:   # every candidate stood in a prop: take a fresh mast camera anyway
-        best = sample_cctv_camera(width, height, ranges, sample_in_polygon(target_poly, 1, rng)[0], rng)
+        best = sample_cctv_camera(width, height, ranges, sample_in_polygon(target_poly, 1, rng)[0], rng, hfov)
     return best
 
 
@@ -339,15 +352,19 @@ def _anny_bodies(people: list[Person], preset: Preset, seed: int):
     return footprint
 
 
-def _choose_detail(people: list[Person], tracks: list[list[PersonState]], camera: Camera) -> None:
-    """Level of detail of each anny body: from the largest projected height over the sequence."""
+def choose_detail(people: list[Person], tracks: list[list[PersonState]], cameras: list[Camera]) -> None:
+    """Level of detail of each anny body: from its largest projected height over the sequence
+    and over ``cameras`` (every view of a build: the bodies are built once for all of them)."""
     from synthgen.assets.bodies import anny_model
 
     for i, person in enumerate(people):
         xy = np.array([states[i].position for states in tracks])
         feet = np.concatenate([xy, np.zeros((len(xy), 1))], axis=1)
-        uv, z = project(np.concatenate([feet, feet + [0.0, 0.0, person.height]]), camera.K, camera.world_to_camera)
         n = len(xy)
-        ahead = (z[:n] > 0.05) & (z[n:] > 0.05)
-        span = np.abs(uv[:n, 1] - uv[n:, 1])[ahead].max() if ahead.any() else 0.0
+        span = 0.0
+        for camera in cameras:
+            uv, z = project(np.concatenate([feet, feet + [0.0, 0.0, person.height]]), camera.K,
+                            camera.world_to_camera)
+            ahead = (z[:n] > 0.05) & (z[n:] > 0.05)
+            span = max(span, float(np.abs(uv[:n, 1] - uv[n:, 1])[ahead].max()) if ahead.any() else 0.0)
         person.body["topology"] = anny_model.select_topology(float(span))

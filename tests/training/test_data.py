@@ -77,6 +77,22 @@ def test_bad_folders(tmp_path):
         SynthgenSource(tmp_path)
 
 
+def test_synthgen_source_splits_by_build(tmp_path):
+    import json
+
+    from synthgen.testing import write_fake_dataset
+
+    root = write_fake_dataset(tmp_path / "ds", sequences=10, frames=1)
+    header = json.loads((root / "dataset.json").read_text())
+    header["config"]["views"] = 2
+    (root / "dataset.json").write_text(json.dumps(header))
+    train, test = SynthgenSource(root, "train"), SynthgenSource(root, "test")
+    assert len(train) == 8 and len(test) == 2
+    builds = lambda src: {f.sequence // 2 for f in src.frames}   # noqa: E731
+    assert builds(train).isdisjoint(builds(test))
+    assert len(SynthgenSource(root)) == 10
+
+
 def test_subsample_views_takes_whole_sequences(fake_data8):
     from synthgen.errors import UsageError
     from training.data.subset import subsample_views

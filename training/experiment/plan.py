@@ -268,6 +268,9 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
                             f"no --synthetic-ablation {key}=PATH given")
     if not arms:
         raise UsageError(f"--arms {args.arms!r}: no arm has its data ({'; '.join(skipped.values())})")
+    # the people test first: given the --synthetic dataset itself, pre-training keeps its train builds,
+    # and --views then subsamples those
+    people_test = _people_test(getattr(args, "people_test", None), synth, synth_paths)
     views = _subsample(synth, getattr(args, "views", None))
     kind = args.real_kind if args.real_kind != "auto" else detect_kind(args.real)
     if kind == "synthgen":
@@ -299,14 +302,6 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
                                       depth_format=args.depth_format)
         zero_shot_paths[name] = str(Path(p).resolve())
         check_no_overlap(train_src, zero_shot[name], "fine-tuning")
-    people_test = None
-    if getattr(args, "people_test", None) is not None:
-        people_test = SynthgenSource(args.people_test)
-        pt = Path(args.people_test).resolve()
-        for key, paths in synth_paths.items():
-            if str(pt) in paths:
-                raise UsageError(f"--people-test {args.people_test}: is also a pre-training dataset ({key}); "
-                                 f"it must be held out")
     argv = getattr(args, "argv", None) or sys.argv
     plan = Plan(out=out, budget=args.budget, seeds=list(range(args.seeds)), arms=arms, skipped=skipped,
                 synthetic=Path(synthetic[0]) if synthetic else None, synthetic_indoor=None if args.synthetic_indoor is None else
@@ -322,6 +317,24 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
     if resume and (out / "experiment.json").is_file():
         _check_resume(plan)
     return plan
+
+
+def _people_test(path: str | None, synth: dict[str, Any], synth_paths: dict[str, list[str]]) -> Any:
+    """The ``--people-test`` source (None without it).  The one ``--synthetic`` dataset given again
+    is split by scene build: its test builds here, its train builds (replacing it in ``synth``) for
+    pre-training; a split by view would leak the scene.  A dataset inside a pre-training mix is refused."""
+    from ..data.synthgen import SynthgenSource
+
+    if path is None:
+        return None
+    shared = [key for key, paths in synth_paths.items() if str(Path(path).resolve()) in paths]
+    if not shared:
+        return SynthgenSource(path)
+    if len(synth_paths[shared[0]]) > 1:
+        raise UsageError(f"--people-test {path}: is also part of the pre-training mix ({shared[0]}); "
+                         f"it must be held out")
+    synth[shared[0]] = SynthgenSource(path, "train")
+    return SynthgenSource(path, "test")
 
 
 def _subsample(synth: dict[str, Any], n_views: int | None) -> dict[str, Any] | None:
