@@ -105,7 +105,8 @@ def test_one_full_mesh_pass_gives_the_same_rest_models_cached_or_not(anny_ready)
     assert anny_ready.measured(bodies)
     cached = AnnyCrowd(bodies, apps)                      # measurements from the cache, rest models rebuilt
     idx = fresh.groups[anny_ready.TOPOLOGIES[0]]
-    chunks = list(anny_ready._rest_chunks(anny_ready.TOPOLOGIES[0], [bodies[i] for i in idx]))
+    with anny_ready.one_thread():   # as AnnyCrowd computes them: float sums differ across thread counts
+        chunks = list(anny_ready._rest_chunks(anny_ready.TOPOLOGIES[0], [bodies[i] for i in idx]))
     for crowd in (fresh, cached):
         v, p = crowd._rest[anny_ready.TOPOLOGIES[0]]
         assert np.array_equal(v.numpy(), np.concatenate([c[0].numpy() for c in chunks]))
