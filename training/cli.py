@@ -360,6 +360,10 @@ def add_experiment_args(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
                         "people-level table")
     p.add_argument("--people-limit", type=int, default=None, metavar="N",
                    help="people test: only the first N frames (default: all)")
+    p.add_argument("--people-v1", action="append", default=[], metavar="PATH",
+                   help="people-v1 file or folder (e.g. ../shared/real-samples/street_people, or a 'synthgen "
+                        "export people' of the held-out crowd): every model's people table beside the constant "
+                        "and oracle baselines, three alignments; repeatable")
     p.add_argument("--out", required=True, help="experiment folder (must be new or empty, unless --resume)")
     p.add_argument("--resume", action="store_true",
                    help="reuse --out: skip finished arm/seed runs, redo interrupted ones, recompute missing or "

@@ -266,3 +266,44 @@ def test_transfer_recipe_arms_and_views(exp_data, tmp_path, capsys):
     assert zs["settings"]["camera"]["aware"] is True
     assert main(_argv(exp_data, tmp_path / "bad", "--views", "99")) == 2
     assert "--views 99: the pre-training set" in capsys.readouterr().err
+
+
+def test_transfer_people_v1_every_arm(exp_data, tmp_path, capsys):
+    """--people-v1: every model on a people-v1 file, beside the constant and oracle rows; recomputed when stale."""
+    from synthgen.tools.exports import export
+    from training.testing import write_crowd_dataset
+
+    crowd = write_crowd_dataset(tmp_path / "crowd_test", n_frames=2, height=48, width=64, seed=5, n_people=4)
+    export("people", crowd, tmp_path / "crowd_people", images="symlink")
+    out = tmp_path / "run"
+    extra = ("--people-v1", str(tmp_path / "crowd_people"), "--arms", "ab", "--seeds", "1", "--bootstrap", "100")
+    assert main(_argv(exp_data, out, *extra)) == 0
+    assert "pv1_crowd_people:" in capsys.readouterr().out
+    a0, b0 = out / "arms" / "a" / "seed0", out / "arms" / "b" / "seed0"
+    assert (a0 / "evals" / "pv1_crowd_people.json").is_file()
+    assert not (a0 / "evals" / "pre_pv1_crowd_people.json").exists()  # (a) has no pre-trained generator
+    ev = json.loads((b0 / "evals" / "pre_pv1_crowd_people.json").read_text())
+    assert {"(b)", "constant", "oracle"} <= set(ev["methods"]) and ev["paired"]["b"] == "constant (paired)"
+    res = json.loads((out / "results.json").read_text())
+    pv = res["people_v1"]["crowd_people"]
+    assert set(pv["baselines"]) == {"constant", "oracle"} and pv["people"] > 0
+    assert [(m["arm"], m["phase"]) for m in pv["models"]] == [("a", "finetune"), ("b", "pretrain"), ("b", "finetune")]
+    assert set(pv["models"][0]["by_align"]) == {"metric", "camera", "frame"}
+    md = (out / "results.md").read_text()
+    assert "### `crowd_people`" in md and "| *constant* |" in md and "| *oracle* |" in md
+    assert "| (b) pre-trained, seed 0 |" in md and "Alignment **camera**" in md
+    # an outdated evaluation is recomputed on --resume, nothing retrained
+    stale = json.loads((a0 / "evals" / "pv1_crowd_people.json").read_text())
+    stale["signature"]["version"] = -1
+    (a0 / "evals" / "pv1_crowd_people.json").write_text(json.dumps(stale))
+    assert main(_argv(exp_data, out, "--resume", *extra)) == 0
+    log = capsys.readouterr().out
+    assert "training skipped" in log and "pv1_crowd_people:" in log
+    assert json.loads((a0 / "evals" / "pv1_crowd_people.json").read_text())["signature"]["version"] != -1
+
+
+def test_transfer_refuses_bad_people_v1(exp_data, tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(_argv(exp_data, out, "--people-v1", str(exp_data / "outdoor"))) == 2
+    err = capsys.readouterr().err
+    assert "--people-v1" in err and "\n" not in err.strip() and not out.exists()

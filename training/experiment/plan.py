@@ -165,6 +165,9 @@ class Plan:
     people_test: Any = None
     people_test_path: Path | None = None
     people_limit: int | None = None
+    #: ``--people-v1``: ``{name: PeopleFile}`` and their resolved paths (:mod:`training.experiment.people_v1`).
+    people_v1: dict[str, Any] = field(default_factory=dict)
+    people_v1_paths: dict[str, str] = field(default_factory=dict)
     resume: bool = False
     reevaluate: bool = False
     n_bootstrap: int = N_BOOTSTRAP
@@ -307,6 +310,7 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
             if str(pt) in paths:
                 raise UsageError(f"--people-test {args.people_test}: is also a pre-training dataset ({key}); "
                                  f"it must be held out")
+    people_v1, people_v1_paths = open_people_v1(list(getattr(args, "people_v1", None) or []))
     argv = getattr(args, "argv", None) or sys.argv
     plan = Plan(out=out, budget=args.budget, seeds=list(range(args.seeds)), arms=arms, skipped=skipped,
                 synthetic=Path(synthetic[0]) if synthetic else None, synthetic_indoor=None if args.synthetic_indoor is None else
@@ -317,11 +321,29 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
                 real_max_depth=float(getattr(train_src, "default_max_depth", REAL_MAX_DEPTH)),
                 zero_shot=zero_shot, zero_shot_paths=zero_shot_paths, people_test=people_test,
                 people_test_path=None if people_test is None else Path(args.people_test),
-                people_limit=people_limit, resume=resume, reevaluate=bool(getattr(args, "reevaluate", False)),
+                people_limit=people_limit, people_v1=people_v1, people_v1_paths=people_v1_paths, resume=resume, reevaluate=bool(getattr(args, "reevaluate", False)),
                 n_bootstrap=int(n_boot), views=views)
     if resume and (out / "experiment.json").is_file():
         _check_resume(plan)
     return plan
+
+
+def open_people_v1(paths: list[str]) -> tuple[dict[str, Any], dict[str, str]]:
+    """``({name: PeopleFile}, {name: resolved path})`` of ``--people-v1`` paths; :class:`UsageError` when bad."""
+    from synthgen.dataset.people_v1 import is_people_file, load_people
+
+    files: dict[str, Any] = {}
+    where: dict[str, str] = {}
+    for p in paths:
+        if not Path(p).exists():
+            raise UsageError(f"--people-v1 {p}: no such file or directory")
+        if not is_people_file(p):
+            raise UsageError(f"--people-v1 {p}: not a people-v1 file (or a folder with a people-v1 people.json)")
+        people = load_people(p)
+        base = Path(p).resolve()
+        name = _zero_shot_name(str(base.parent if base.is_file() else base), files)
+        files[name], where[name] = people, str(Path(people.path).resolve())
+    return files, where
 
 
 def _subsample(synth: dict[str, Any], n_views: int | None) -> dict[str, Any] | None:

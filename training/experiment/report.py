@@ -12,6 +12,7 @@ import numpy as np
 
 
 
+from .people_v1 import people_v1_markdown
 from .plan import (ALIGNS, ARMS, BOOTSTRAP_SEED, CI_METRICS, CONTRASTS, EVAL_VERSION, KEY_METRICS,
                    N_SAMPLE_IMAGES, PRETRAIN_ENCODING, REAL_MAX_DEPTH, TABLE_METRICS, Plan, _fmt_s)
 
@@ -449,6 +450,7 @@ def results_markdown(results: dict[str, Any]) -> str:
                              "computed like the comparisons to (a); the pre-trained generators are compared too. "
                              "(b) stands in for (g) anny people and (i) the cctv camera when those are not run.")
     lines += people_markdown(results)
+    lines += people_v1_markdown(results)
     if results["skipped"]:
         lines += ["## Skipped", ""] + [f"* ({a}) {ARMS[a]['label']}: {why}" for a, why in results["skipped"].items()]
         lines.append("")

@@ -78,6 +78,7 @@ from synthgen.errors import UsageError
 
 from .plan import (ALIGNS, ARMS, BUDGETS, EVAL_VERSION, PEOPLE_ALIGNS, REAL_MAX_DEPTH, RECIPES, Plan, _fmt_s,
                    plan_from_args, training_settings)
+from .people_v1 import aggregate_people_v1, collect_people_v1, run_people_v1
 from .report import aggregate, results_markdown, results_table, write_plots
 
 # ----------------------------------------------------------------------------- configs
@@ -323,6 +324,7 @@ def run_transfer(plan: Plan, log: Any = print) -> dict[str, Any]:
                 log(f"    fine-tuned in {_fmt_s(d['seconds'])} ({d['steps']} steps)")
                 trained = True
             _run_evals(plan, arm, base, log)
+            run_people_v1(plan, arm, base, log)
             done_n += 1
             if trained:
                 trained_s += time.time() - t0
@@ -369,6 +371,10 @@ def collect_runs(plan: Plan) -> dict[str, dict[str, Any]]:
             rec["metrics"] = rec["evals"]["eval"]["metrics"]
             if "zeroshot" in rec["evals"]:
                 rec["zeroshot"] = rec["evals"]["zeroshot"]["metrics"]
+            rec["people_v1"] = collect_people_v1(plan, arm, base)
+            pv1_s = sum(float(ev.get("elapsed_s") or 0.0) for ev in rec["people_v1"].values())
+            rec["eval_s"] += pv1_s
+            rec["total_s"] += pv1_s
             runs.setdefault(arm, {})[str(seed)] = rec
     return runs
 
@@ -381,6 +387,7 @@ def write_results(plan: Plan, summary: dict[str, Any], t_start: float, plots: bo
 
     runs = collect_runs(plan)
     results = aggregate(plan, runs, summary)
+    results["people_v1"] = aggregate_people_v1(plan, runs)
     results["wall_time_s"] = time.time() - t_start
     write_json(plan.out / "results.json", json_safe(results))
     if plots and runs:
