@@ -254,6 +254,16 @@ def _set_colors(mesh, colors: np.ndarray) -> None:
 NORMAL_AOVS = ("synthgen_normal", "synthgen_true_normal")
 
 
+def _register_aovs(s, names) -> None:
+    """Add the colour AOVs ``names`` to the view layer (once; a rebuilt scene keeps them)."""
+    layer = s.view_layers[0]
+    for name in names:
+        if name not in layer.aovs:
+            aov = layer.aovs.add()
+            aov.name = name
+            aov.type = "COLOR"
+
+
 def _add_normal_aovs(s) -> None:
     """Write every material's shading normal (Geometry > Normal, never bent by a Bump node as
     Cycles' Normal pass is) and true normal (Geometry > True Normal) into :data:`NORMAL_AOVS`.
@@ -261,12 +271,7 @@ def _add_normal_aovs(s) -> None:
     Blender shades meshes without a ``sharp_face`` attribute smooth, static ones included; the
     pass takes the smooth normal on people only and the true normal elsewhere (a smooth
     normal averaged across a building's corner is no surface's normal)."""
-    layer = s.view_layers[0]
-    for name in NORMAL_AOVS:
-        if name not in layer.aovs:
-            aov = layer.aovs.add()
-            aov.name = name
-            aov.type = "COLOR"
+    _register_aovs(s, NORMAL_AOVS)
     for material in bpy.data.materials:
         if material.node_tree is None:
             continue
@@ -289,12 +294,8 @@ def _add_motion_aovs(s, person_meshes) -> None:
     """Give every person mesh the :data:`MOTION_AOVS` point attributes (zero until :meth:`CyclesBackend.pose`
     sets them) and every material an Attribute node writing them into the AOVs of the same names:
     interpolated like the position at the hit, so the surface point's own displacement."""
-    layer = s.view_layers[0]
+    _register_aovs(s, MOTION_AOVS)
     for name in MOTION_AOVS:
-        if name not in layer.aovs:
-            aov = layer.aovs.add()
-            aov.name = name
-            aov.type = "COLOR"
         for mesh in person_meshes:
             if name not in mesh.attributes:
                 mesh.attributes.new(name, "FLOAT_VECTOR", "POINT")

@@ -81,3 +81,22 @@ def test_kill_9_then_resume_gives_the_same_bytes(dataset, tmp_path):
     for key in (k for k in want if "/rgb/" in k):
         a, b = (fmt.read_png(root / key, "uint8").astype(int) for root in (out, dataset))
         assert np.abs(a - b).max() <= 1, key
+
+
+def test_the_normal_pass_follows_each_views_camera(tmp_path):
+    """Later views only move the camera: the normal pass (world normals rotated into the camera)
+    must use the view's own rotation, so the ground's normal is the view's ``up`` everywhere."""
+    out = tmp_path / "normals"
+    subprocess.run([sys.executable, "-m", "synthgen", "render", "--views", "2", "--crowd", "5", "--sequences", "1",
+                    "--frames", "1", "--resolution", "80x60", "--quality", "draft", "--seed", "3",
+                    "--people", "primitive", "--passes", "normal", "--quiet", "--out", str(out)],
+                   check=True, stdout=subprocess.DEVNULL)
+    ds = open_dataset(out)
+    views = {}
+    for frame in ds.frames():
+        ground = frame.semantic == 1
+        up = np.asarray(frame.world_to_camera)[:3, :3] @ np.array([0.0, 0.0, 1.0])
+        angle = np.degrees(np.arccos(np.clip(frame.normal[ground] @ up, -1.0, 1.0)))
+        views[frame.meta["view"]] = float(np.median(angle))
+    assert sorted(views) == [0, 1]
+    assert all(a < 0.5 for a in views.values()), views
