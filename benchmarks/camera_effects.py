@@ -26,20 +26,8 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from common import timed_render  # noqa: E402
 
-
-def render(out: Path, camera: str, args) -> tuple[float, float, int]:
-    """(wall seconds, CPU seconds, frames) of one render_dataset call."""
-    from synthgen.render.config import RenderConfig, parse_resolution
-    from synthgen.render.pipeline import render_dataset
-
-    shutil.rmtree(out, ignore_errors=True)
-    config = RenderConfig(crowd=args.crowd, hours=args.hours, sequences=args.sequences, frames=args.frames,
-                          resolution=parse_resolution(args.resolution), samples=args.samples, seed=args.seed,
-                          backend=args.backend, out=str(out), camera=camera)
-    t0, c0 = time.perf_counter(), time.process_time()
-    summary = render_dataset(config, progress=False)
-    return time.perf_counter() - t0, time.process_time() - c0, summary.rendered
 
 
 def camera_model_ms(args, frames: int = 20) -> tuple[float, tuple[int, int]]:
@@ -93,7 +81,7 @@ def main() -> None:
     try:
         for r in range(args.repeat):
             for camera in ("clean", "cctv") if r % 2 == 0 else ("cctv", "clean"):
-                results[camera].append(render(tmp / camera, camera, args))
+                results[camera].append(timed_render(tmp / camera, args, camera=camera))
                 wall, cpu, n = results[camera][-1]
                 print(f"run {r + 1} {camera:5s}: {wall / n:.3f} s/frame wall, {cpu / n:.3f} s/frame CPU ({n} frames)")
     finally:

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import shutil
+import time
+from pathlib import Path
+
 
 def rss_mb() -> float:
     """This process's resident set size in MiB (Linux /proc)."""
@@ -91,3 +95,21 @@ def ssim(image, reference) -> float:
     cov = blur(a * b) - mu_a * mu_b
     s = ((2 * mu_a * mu_b + c1) * (2 * cov + c2)) / ((mu_a ** 2 + mu_b ** 2 + c1) * (var_a + var_b + c2))
     return float(s.mean())
+
+
+def timed_render(out: Path, args, **config) -> tuple[float, float, int]:
+    """(wall seconds, CPU seconds, frames) of one ``render_dataset`` into a fresh ``out``.
+
+    ``args`` carries the shared flags (crowd, hours, sequences, frames, resolution, samples,
+    seed, backend); ``config`` the RenderConfig fields a benchmark compares (camera, passes...).
+    """
+    from synthgen.render.config import RenderConfig, parse_resolution
+    from synthgen.render.pipeline import render_dataset
+
+    shutil.rmtree(out, ignore_errors=True)
+    config = RenderConfig(crowd=args.crowd, hours=args.hours, sequences=args.sequences, frames=args.frames,
+                          resolution=parse_resolution(args.resolution), samples=args.samples, seed=args.seed,
+                          backend=args.backend, out=str(out), **config)
+    t0, c0 = time.perf_counter(), time.process_time()
+    summary = render_dataset(config, progress=False)
+    return time.perf_counter() - t0, time.process_time() - c0, summary.rendered

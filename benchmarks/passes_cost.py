@@ -17,24 +17,11 @@ import shutil
 import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from common import timed_render  # noqa: E402
 
-
-def render(out: Path, passes: tuple[str, ...], args) -> tuple[float, float, int]:
-    """(wall seconds, CPU seconds, frames) of one render_dataset call."""
-    from synthgen.render.config import RenderConfig, parse_resolution
-    from synthgen.render.pipeline import render_dataset
-
-    shutil.rmtree(out, ignore_errors=True)
-    config = RenderConfig(crowd=args.crowd, hours=args.hours, sequences=args.sequences, frames=args.frames,
-                          resolution=parse_resolution(args.resolution), samples=args.samples, seed=args.seed,
-                          backend=args.backend, out=str(out), people=args.people, passes=passes)
-    t0, c0 = time.perf_counter(), time.process_time()
-    summary = render_dataset(config, progress=False)
-    return time.perf_counter() - t0, time.process_time() - c0, summary.rendered
 
 
 def main() -> None:
@@ -57,7 +44,7 @@ def main() -> None:
     try:
         for r in range(args.repeat):
             for kind in list(kinds) if r % 2 == 0 else list(kinds)[::-1]:
-                results[kind].append(render(tmp / kind.replace(",", "_"), kinds[kind], args))
+                results[kind].append(timed_render(tmp / kind.replace(",", "_"), args, people=args.people, passes=kinds[kind]))
                 wall, cpu, n = results[kind][-1]
                 print(f"run {r + 1} {kind:11s}: {wall / n:.3f} s/frame wall, {cpu / n:.3f} s/frame CPU ({n} frames)")
     finally:
