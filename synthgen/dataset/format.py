@@ -166,9 +166,17 @@ def write_text(path: str | os.PathLike, text: str) -> None:
     write_bytes(path, text.encode("utf-8"))
 
 
-def write_json(path: str | os.PathLike, data: Any) -> None:
-    """Write ``data`` as indented JSON, atomically."""
-    write_text(path, json.dumps(data, indent=1, allow_nan=False, default=_json_default) + "\n")
+def write_json(path: str | os.PathLike, data: Any, *, compact: bool = False) -> None:
+    """Write ``data`` as JSON, atomically: indented for people to read, or ``compact``.
+
+    ``compact`` (no indentation or spaces) is for the per-frame metadata: with 200 people it is
+    ~1 MB indented, and only an unindented dump uses the json module's C encoder (3x faster here).
+    """
+    if compact:
+        text = json.dumps(data, separators=(",", ":"), allow_nan=False, default=_json_default)
+    else:
+        text = json.dumps(data, indent=1, allow_nan=False, default=_json_default)
+    write_text(path, text + "\n")
 
 
 def json_default(obj: Any) -> Any:
@@ -374,7 +382,7 @@ def write_frame_files(root: str | os.PathLike, sequence: int, frame: int, *, rgb
             write_exr(pass_path(root, sequence, frame, name), image, EXR_CHANNELS[name])
         else:
             write_png(pass_path(root, sequence, frame, name), np.asarray(image, np.uint8))
-    write_json(pass_path(root, sequence, frame, "meta"), meta)
+    write_json(pass_path(root, sequence, frame, "meta"), meta, compact=True)
     if manifest:
         append_manifest(root, manifest_entry(sequence, frame, meta))
 

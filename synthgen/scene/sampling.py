@@ -175,6 +175,7 @@ def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.n
     target_poly = np.asarray(ranges.target, dtype=float)
     dense = _dense_cells(people_xy)
     half = None if extent is None else np.asarray(extent, dtype=float) / 2.0 - 0.5
+    stands_in = _footprint_test(footprints)
     best, best_score = None, -1.0
     # level mounts and big crowds get more tries: a dense crowd in view is worth the search
     tries = candidates + (8 if mount != "mast" else 0) + (20 if len(people_xy) >= 500 else 0)
@@ -189,7 +190,7 @@ def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.n
             continue
         if half is not None and np.any(np.abs(camera.position[:2]) > half):
             continue
-        if any(points_in_polygon(camera.position[None, :2], fp)[0] for fp in footprints):
+        if stands_in(camera.position[:2]):
             continue
         if mount in ("pole", "handheld") and len(people_xy) and \
                 np.min(np.hypot(*(people_xy - camera.position[:2]).T)) < 0.7:
@@ -207,6 +208,26 @@ def choose_camera(ranges: CameraRanges, width: int, height: int, people_xy: np.n
     if best is None:   # every candidate stood in a prop: take a fresh mast camera anyway
         best = sample_cctv_camera(width, height, ranges, sample_in_polygon(target_poly, 1, rng)[0], rng, hfov)
     return best
+
+
+def _footprint_test(footprints: list[np.ndarray]):
+    """A function telling whether an (x, y) point stands inside any of ``footprints``.
+
+    Only the footprints whose closed bounding box holds the point are tested (a scene has
+    hundreds of props, and each candidate camera was tested against all of them); the answer
+    is the same as testing every footprint.
+    """
+    if not footprints:
+        return lambda xy: False
+    footprints = [np.asarray(fp, dtype=float) for fp in footprints]
+    boxes = np.array([[fp[:, 0].min(), fp[:, 1].min(), fp[:, 0].max(), fp[:, 1].max()] for fp in footprints])
+
+    def stands_in(xy: np.ndarray) -> bool:
+        x, y = float(xy[0]), float(xy[1])
+        near = np.flatnonzero((boxes[:, 0] <= x) & (x <= boxes[:, 2]) & (boxes[:, 1] <= y) & (y <= boxes[:, 3]))
+        point = np.array([[x, y]])
+        return any(points_in_polygon(point, footprints[i])[0] for i in near)
+    return stands_in
 
 
 def _faces_wall(camera: Camera, walls: list[np.ndarray], reach: float = 12.0) -> bool:
