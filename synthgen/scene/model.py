@@ -299,10 +299,17 @@ def build_environment(preset: Preset, seed: int) -> Environment:
                        np.asarray(corners, dtype=float).reshape(-1, 5), walls)
 
 
+#: Metres: ground path patches lie this far above the ground, each later one PATCH_STEP higher.
+PATCH_LIFT = 0.01
+PATCH_STEP = 0.001
+
+
 def build_ground(ground: Ground, rng: np.random.Generator, cells: int = 96) -> list[MeshPart]:
     """A flat ground grid at z = 0 with vertex-colour variation, plus path patches.
 
-    Path patches lie 1 cm above the ground so they never z-fight.
+    Path patches lie 1 cm above the ground so they never z-fight with it, and each later patch
+    1 mm above the one before, so where patches overlap (a lawn bed on a paved square, a path
+    crossing another) the later one is seen, as it is in the vertex colours.
     """
     size = np.asarray(ground.size, dtype=float)
     base = ground.material
@@ -323,9 +330,9 @@ def build_ground(ground: Ground, rng: np.random.Generator, cells: int = 96) -> l
     mesh.visual = trimesh.visual.ColorVisuals(mesh, vertex_colors=rgba.astype(np.uint8))
     # the part's material is the surface name, so the Cycles backend can texture it
     parts = [MeshPart(mesh, "ground", base)]
-    for patch in ground.paths:
+    for order, patch in enumerate(ground.paths):
         poly = np.asarray(patch.polygon, dtype=float)
-        patch_mesh = _polygon_mesh(poly, 0.01)
+        patch_mesh = _polygon_mesh(poly, PATCH_LIFT + PATCH_STEP * order)
         if patch_mesh is not None:
             rgb = _ground_colors(np.asarray(patch_mesh.vertices)[:, :2], patch.material, rng)
             color_mesh(patch_mesh, (0, 0, 0))
