@@ -43,36 +43,60 @@ def instance_boxes(instance: np.ndarray) -> dict[int, tuple[list[int], int]]:
     return out
 
 
-def joint_annotations(joints: dict[str, np.ndarray], person_id: int, K: np.ndarray, world_to_camera: np.ndarray,
-                      instance: np.ndarray, depth: np.ndarray, lens=None,
-                      self_tolerance: float | None = None) -> tuple[dict, dict]:
-    """World and image joints with visibility flags.
+def joint_annotations(people_joints: list[dict[str, np.ndarray]], person_ids: list[int], K: np.ndarray,
+                      world_to_camera: np.ndarray, instance: np.ndarray, depth: np.ndarray, lens=None,
+                      self_tolerances: list[float | None] | None = None) -> list[tuple[dict, dict]]:
+    """World and image joints with visibility flags, for several people at once.
 
-    With a ``lens`` (:class:`synthgen.render.cameras.lens.LensWarp`) the joints are
-    projected through its distortion (``cv2.projectPoints`` with ``dist``), and
-    a joint beyond the lens's monotonic radius counts as outside.
+    The joints of all people go through one projection and one set of pass
+    lookups (per person they cost mostly call overhead); every joint's values
+    are the ones it would get on its own.  With a ``lens``
+    (:class:`synthgen.render.cameras.lens.LensWarp`) the joints are projected
+    through its distortion (``cv2.projectPoints`` with ``dist``), and a joint
+    beyond the lens's monotonic radius counts as outside.
+
+    Parameters
+    ----------
+    people_joints : list of dict
+        Per person, ``name -> (3,)`` world joint positions.
+    person_ids : list of int
+        Per person, the id its pixels carry in ``instance``.
+    self_tolerances : list of (float or None), optional
+        Per person; default None for everyone.  See ``joints_2d`` below.
 
     Returns
     -------
-    joints_3d : dict
-        ``name -> [x, y, z]`` world metres.
-    joints_2d : dict
-        ``name -> [u, v, visibility]``: pixel coordinates (OpenCV) and one of
+    list of (joints_3d, joints_2d)
+        Per person: ``joints_3d`` ``name -> [x, y, z]`` world metres;
+        ``joints_2d`` ``name -> [u, v, visibility]``: pixel coordinates (OpenCV) and one of
         ``"visible"`` (the joint's pixel shows this person's body at most
         :data:`JOINT_DEPTH_TOLERANCE` in front of the joint), ``"occluded"`` (in
         the image but covered by something else) or ``"outside"`` (outside the
-        image or behind the camera).  With ``self_tolerance`` (metres; skinned
+        image or behind the camera).  With a self tolerance (metres; skinned
         bodies) a joint whose pixel shows its own person more than that in front of
         it is ``"self_occluded"``, and ``"visible"`` needs the surface within it.
     """
-    names = list(joints)
-    points = np.array([joints[n] for n in names], dtype=np.float64).reshape(-1, 3)
+    if self_tolerances is None:
+        self_tolerances = [None] * len(people_joints)
+    names = [list(joints) for joints in people_joints]
+    points = [np.array([joints[n] for n in person_names], dtype=np.float64).reshape(-1, 3)
+              for joints, person_names in zip(people_joints, names)]
+    counts = [len(p) for p in points]
     if lens is None:
-        uv, z = project(points, K, world_to_camera)
-        shown = np.ones(len(points), dtype=bool)
+        # per person, as project() of one person's joints: a matrix product's rounding may depend on its shape
+        projected = [project(p, K, world_to_camera) for p in points]
+        uv = np.concatenate([u for u, _ in projected]).reshape(-1, 2)
+        z = np.concatenate([z for _, z in projected])
+        shown = np.ones(len(z), dtype=bool)
     else:
-        uv, z = lens.project_world(points, world_to_camera)
-        shown = lens.in_view(to_camera(points, world_to_camera))
+        # camera points per person (same reason); the lens math after them is elementwise, so batched
+        cam = np.concatenate([to_camera(p, world_to_camera) for p in points]).reshape(-1, 3)
+        uv, z = lens.project(cam), cam[:, 2]
+        shown = lens.in_view(cam)
+    ids = np.repeat(np.asarray(person_ids, dtype=np.int64), counts)
+    skinned = np.repeat(np.array([t is not None for t in self_tolerances], dtype=bool), counts)
+    tolerance = np.repeat(np.array([JOINT_DEPTH_TOLERANCE if t is None else t for t in self_tolerances],
+                                   dtype=np.float64), counts)
     h, w = instance.shape
     finite = np.isfinite(uv).all(axis=1)
     # joints near the camera plane project to huge coordinates: clip before the integer cast
@@ -81,18 +105,21 @@ def joint_annotations(joints: dict[str, np.ndarray], person_id: int, K: np.ndarr
     # all joints at once (a numpy lookup per joint is slow); the flags follow the rules above
     inside = finite & ~(z <= 0) & shown & (col >= 0) & (col < w) & (row >= 0) & (row < h)
     rr, cc = np.where(inside, row, 0), np.where(inside, col, 0)
-    own = inside & (instance[rr, cc] == person_id)
-    surface = depth[rr, cc]
-    if self_tolerance is not None:
-        seen = np.where(surface >= z - self_tolerance, "visible", "self_occluded")
-        flags = np.where(own, seen, np.where(inside, "occluded", "outside"))
-    else:
-        flags = np.where(own & (surface >= z - JOINT_DEPTH_TOLERANCE), "visible",
-                         np.where(inside, "occluded", "outside"))
-    j3 = {name: [round(c, 5) for c in p] for name, p in zip(names, points.tolist())}
-    # unrounded: rounding could move a joint across a pixel border
-    j2 = {name: [u, v, flag] for name, (u, v), flag in zip(names, uv.tolist(), flags.tolist())}
-    return j3, j2
+    own = inside & (instance[rr, cc] == ids)
+    seen = depth[rr, cc] >= z - tolerance
+    flags = np.where(own & seen, "visible",
+                     np.where(own & skinned, "self_occluded", np.where(inside, "occluded", "outside"))).tolist()
+    uv_list = uv.tolist()
+    out = []
+    first = 0
+    for person_names, p, n in zip(names, points, counts):
+        j3 = {name: [round(c, 5) for c in q] for name, q in zip(person_names, p.tolist())}
+        # unrounded: rounding could move a joint across a pixel border
+        j2 = {name: [u, v, flag] for name, (u, v), flag in
+              zip(person_names, uv_list[first:first + n], flags[first:first + n])}
+        out.append((j3, j2))
+        first += n
+    return out
 
 
 def people_annotations(scene, frame: int, instance: np.ndarray, depth: np.ndarray,
@@ -118,12 +145,21 @@ def people_annotations(scene, frame: int, instance: np.ndarray, depth: np.ndarra
     camera = scene.camera
     K, T = camera.K, camera.world_to_camera
     if not geometry:
-        silhouettes = {}
-    elif lens is None:
-        silhouettes = silhouette_counts(geometry, K, T, camera.width, camera.height)
+        silhouettes, joints, amodal = {}, [], {}
     else:
-        silhouettes = silhouette_counts(geometry, lens.canvas_K, T, lens.canvas[0], lens.canvas[1],
-                                        weights=lens.hits, in_view=lens.in_view)
+        # each person's camera-space vertices once per view, shared by the silhouette and the amodal box
+        cams = [to_camera(g.vertices, T) for g in geometry]
+        if lens is None:
+            silhouettes = silhouette_counts(geometry, K, T, camera.width, camera.height, camera_points=cams)
+        else:
+            silhouettes = silhouette_counts(geometry, lens.canvas_K, T, lens.canvas[0], lens.canvas[1],
+                                            weights=lens.hits, in_view=lens.in_view, camera_points=cams)
+        skinned = [g.body_model != "primitive" for g in geometry]
+        joints = joint_annotations([g.joints for g in geometry], [person.id for person in scene.people], K, T,
+                                   instance, depth, lens,
+                                   [SELF_OCCLUSION_TOLERANCE if s else None for s in skinned])
+        which = [k for k, s in enumerate(skinned) if s]
+        amodal = dict(zip(which, amodal_boxes([cams[k] for k in which], K, instance.shape, lens)))
     out = []
     for k, (person, state) in enumerate(zip(scene.people, scene.frames[frame])):
         bbox, pixels = boxes.get(person.id, (None, 0))
@@ -145,48 +181,59 @@ def people_annotations(scene, frame: int, instance: np.ndarray, depth: np.ndarra
             # edges (and 1/16 px rounding of large triangles); clip the ratio
             entry["visible_fraction"] = round(min(1.0, pixels / inside), 4) if inside else 0.0
             entry["truncated"] = truncated
-            skinned = geometry[k].body_model != "primitive"
-            j3, j2 = joint_annotations(geometry[k].joints, person.id, K, T, instance, depth, lens,
-                                       SELF_OCCLUSION_TOLERANCE if skinned else None)
+            j3, j2 = joints[k]
             entry["joints_3d"] = j3
             entry["joints_2d"] = j2
             entry["head"] = j2[HEAD_JOINT]   # the crowd-counting head point: [u, v, visibility]
-            if skinned:
-                entry["bbox_amodal"] = amodal_box(geometry[k].vertices, K, T, instance.shape, lens)
+            if k in amodal:
+                entry["bbox_amodal"] = amodal[k]
         if person.body:
             entry["body"] = dict(person.body)
         out.append(entry)
     return out
 
 
-def amodal_box(vertices: np.ndarray, K: np.ndarray, world_to_camera: np.ndarray, shape: tuple[int, int],
-               lens=None) -> list[int] | None:
-    """``[x0, y0, x1, y1]`` (x1, y1 exclusive) of the pixel centres the whole mesh would cover with no
-    occluder, clipped to the image; None when it covers none.
+def amodal_boxes(camera_points: list[np.ndarray], K: np.ndarray, shape: tuple[int, int],
+                 lens=None) -> list[list[int] | None]:
+    """Per mesh, ``[x0, y0, x1, y1]`` (x1, y1 exclusive) of the pixel centres the whole mesh would cover
+    with no occluder, clipped to the image; None when it covers none.
 
-    ``vertices`` (V, 3) world metres; the box is the projected vertices' extent, the
-    silhouette's extent for a mesh whose edges are short against a pixel.
+    ``camera_points`` holds each mesh's (V, 3) vertices in camera space
+    (:func:`synthgen.core.camera.to_camera`); a box is the projected vertices'
+    extent, the silhouette's extent for a mesh whose edges are short against a pixel.
+    Vertices within 5 cm of the camera plane or behind it are left out.
     """
-    cam = to_camera(vertices, world_to_camera)
-    front = cam[:, 2] > 0.05
-    if not front.any():
-        return None
-    cam = cam[front]          # projected from the camera points already computed (as project() does)
+    fronts = [cam[cam[:, 2] > 0.05] for cam in camera_points]
     if lens is None:
+        # mesh by mesh, as project() does: a matrix product's rounding may depend on its shape
+        K = np.asarray(K, dtype=np.float64)
         with np.errstate(divide="ignore", invalid="ignore"):
-            uvw = cam @ np.asarray(K, dtype=np.float64).T
-            uv = uvw[:, :2] / uvw[:, 2:3]
+            uvs = []
+            for cam in fronts:
+                uvw = cam @ K.T
+                uvs.append(uvw[:, :2] / uvw[:, 2:3])
+        uv = np.concatenate(uvs).reshape(-1, 2) if uvs else np.zeros((0, 2))
     else:
-        uv = lens.project(cam)
-    uv = uv[np.isfinite(uv).all(axis=1)]
-    if not len(uv):
-        return None
+        # the lens math is elementwise: all meshes in one projection
+        uv = lens.project(np.concatenate(fronts).reshape(-1, 3)) if fronts else np.zeros((0, 2))
+    counts = np.array([len(cam) for cam in fronts], dtype=np.int64)
+    out: list[list[int] | None] = [None] * len(fronts)
+    present = np.flatnonzero(counts)
+    if not len(present):
+        return out
+    # per-mesh extents of the finite pixels; reduceat needs non-empty segments, hence only present meshes
+    starts = (np.cumsum(counts) - counts)[present]
+    finite = np.isfinite(uv).all(axis=1)
+    lo = np.minimum.reduceat(np.where(finite[:, None], uv, np.inf), starts)
+    hi = np.maximum.reduceat(np.where(finite[:, None], uv, -np.inf), starts)
+    has_finite = np.add.reduceat(finite, starts) > 0
     h, w = shape
-    x0, y0 = np.maximum(np.ceil(uv.min(axis=0)), 0)
-    x1, y1 = np.minimum(np.floor(uv.max(axis=0)) + 1, [w, h])
-    if x1 <= x0 or y1 <= y0:
-        return None
-    return [int(x0), int(y0), int(x1), int(y1)]
+    first = np.maximum(np.ceil(lo), 0)
+    last = np.minimum(np.floor(hi) + 1, [w, h])
+    for k, ok, (x0, y0), (x1, y1) in zip(present.tolist(), has_finite.tolist(), first.tolist(), last.tolist()):
+        if ok and x1 > x0 and y1 > y0:
+            out[k] = [int(x0), int(y0), int(x1), int(y1)]
+    return out
 
 
 def visible_heads(people: list[dict[str, Any]]) -> int:

@@ -22,7 +22,7 @@ _SUBPIXEL = 4         # cv2 fixed-point bits for the large ones
 
 def silhouette_counts(people, K: np.ndarray, world_to_camera: np.ndarray, width: int,
                       height: int, weights: np.ndarray | None = None,
-                      in_view=None) -> dict[int, tuple[int, bool]]:
+                      in_view=None, camera_points: list[np.ndarray] | None = None) -> dict[int, tuple[int, bool]]:
     """Pixels each person would cover in the image with no occluder, and truncation.
 
     Parameters
@@ -40,6 +40,9 @@ def silhouette_counts(people, K: np.ndarray, world_to_camera: np.ndarray, width:
     in_view : callable, optional
         ``in_view(camera_points, near) -> (N,) bool``: which vertices the output
         image shows (a lens); default: in front and inside ``width x height``.
+    camera_points : list of (V, 3) ndarray, optional
+        Each person's vertices in camera space, ``to_camera(vertices, world_to_camera)``,
+        when the caller has them already (default: computed here).
 
     Returns
     -------
@@ -51,8 +54,12 @@ def silhouette_counts(people, K: np.ndarray, world_to_camera: np.ndarray, width:
     mask = np.zeros((height, width), dtype=np.uint8)
     out: dict[int, tuple[int, bool]] = {}
     K = np.asarray(K, dtype=np.float64)
-    for person in people:
-        cam = to_camera(person.vertices, world_to_camera)
+    if camera_points is None:
+        camera_points = [to_camera(person.vertices, world_to_camera) for person in people]
+    # people with pixels whose truncation is the lens's in_view test, tested together after the loop
+    # (per person it is mostly call overhead; the test is elementwise, so each vertex gets its own value)
+    pending: list[tuple[int, int, np.ndarray]] = []
+    for person, cam in zip(people, camera_points):
         in_front = cam[:, 2] > _NEAR
         if not in_front.any():
             out[person.id] = (0, False)
@@ -70,18 +77,26 @@ def silhouette_counts(people, K: np.ndarray, world_to_camera: np.ndarray, width:
             tris = uv[person.faces]                               # (F, 3, 2)
         else:
             tris = uv[person.faces[in_front[person.faces].all(axis=1)]]
-        if in_view is not None:
-            outside = bool((~in_view(cam, _NEAR)).any())
-        else:
-            outside = not all_front or bool(lo[0] < -0.5 or hi[0] > width - 0.5
-                                            or lo[1] < -0.5 or hi[1] > height - 0.5)
         pixels, box = _rasterize(tris, mask)
         if box is not None:
             x0, y0, x1, y1 = box
             if weights is not None:
                 pixels = int(weights[y0:y1, x0:x1][mask[y0:y1, x0:x1] > 0].sum())
             mask[y0:y1, x0:x1] = 0
-        out[person.id] = (pixels, bool(outside and pixels > 0))
+        if in_view is not None:
+            out[person.id] = (pixels, False)
+            if pixels > 0:
+                pending.append((person.id, pixels, cam))
+        else:
+            outside = not all_front or bool(lo[0] < -0.5 or hi[0] > width - 0.5
+                                            or lo[1] < -0.5 or hi[1] > height - 0.5)
+            out[person.id] = (pixels, bool(outside and pixels > 0))
+    if pending:
+        shown = in_view(np.concatenate([cam for _, _, cam in pending]), _NEAR)
+        sizes = np.array([len(cam) for _, _, cam in pending])
+        all_shown = np.logical_and.reduceat(shown, np.cumsum(sizes) - sizes)   # every segment has a vertex
+        for (pid, pixels, _), whole in zip(pending, all_shown.tolist()):
+            out[pid] = (pixels, not whole)
     return out
 
 

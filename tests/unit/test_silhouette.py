@@ -1,6 +1,6 @@
 import numpy as np
 
-from synthgen.core.camera import Camera
+from synthgen.core.camera import Camera, to_camera
 from synthgen.scene.model import PersonGeometry
 from synthgen.render.silhouette import silhouette_counts
 
@@ -49,3 +49,26 @@ def test_people_off_the_image_count_nothing_and_are_not_truncated():
     counts = silhouette_counts(people, K, T, 64, 48)
     assert counts[1] == counts[2] == counts[3] == counts[4] == counts[6] == (0, False)
     assert counts[5] == (3, True)
+
+
+def test_lens_truncation_tested_for_all_people_at_once_is_each_persons_own():
+    cam = Camera(64, 48, 60.0, np.array([0.0, 0.0, 0.0]), yaw_deg=0.0, pitch_deg=0.0)
+    K, T = cam.K, cam.world_to_camera
+    f = K[0, 0]
+
+    def rect(pid, u0, u1, v0, v1, dist=10.0):
+        def w(u, v):
+            return [dist, -(u - K[0, 2]) * dist / f, -(v - K[1, 2]) * dist / f]
+        return _quad(pid, [w(u0, v0), w(u1, v0), w(u1, v1), w(u0, v1)])
+
+    def in_view(points, near):   # a stand-in lens that shows only the left half of the image
+        uv = points[:, :2] / points[:, 2:3] * f + K[:2, 2]
+        return (points[:, 2] > near) & (uv[:, 0] <= 31.5)
+
+    people = [rect(1, 5.0, 20.0, 5.0, 20.0), rect(2, 25.0, 40.0, 5.0, 20.0), rect(3, -30.0, -0.6, 5.0, 20.0),
+              rect(4, 2.0, 9.0, 30.0, 40.0)]
+    counts = silhouette_counts(people, K, T, 64, 48, in_view=in_view)
+    assert counts == {p.id: silhouette_counts([p], K, T, 64, 48, in_view=in_view)[p.id] for p in people}
+    assert [counts[i][1] for i in (1, 2, 3, 4)] == [False, True, False, False]
+    cams = [to_camera(p.vertices, T) for p in people]
+    assert silhouette_counts(people, K, T, 64, 48, in_view=in_view, camera_points=cams) == counts

@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from synthgen.core import lens as lensmath
-from synthgen.core.camera import Camera, intrinsics, to_camera
+from synthgen.core.camera import Camera, intrinsics
 
 #: Extra pinhole pixels kept on each side beyond the furthest ray the distorted image needs
 #: (bilinear taps, nearest-neighbour rounding and chromatic aberration).
@@ -176,12 +176,6 @@ class LensWarp:
             inside = ((uv[:, 0] >= -0.5) & (uv[:, 0] <= self.width - 0.5)
                       & (uv[:, 1] >= -0.5) & (uv[:, 1] <= self.height - 0.5))
         return front & (r <= self.max_radius) & inside
-
-    def project_world(self, points: np.ndarray, world_to_camera: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """World points (N, 3) -> (distorted pixels (N, 2), camera-z (N,)), as
-        :func:`synthgen.core.camera.project` does for a pinhole."""
-        cam = to_camera(points, world_to_camera)
-        return self.project(cam), cam[:, 2]
 
     # ------------------------------------------------------------------ resampling
 
