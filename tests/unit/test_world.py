@@ -308,3 +308,23 @@ def test_camera_dict_round_trip_keeps_the_mount():
     assert back.mount == "pole" and dataclasses.asdict(back)["hfov_deg"] == 60.0
     old = {k: v for k, v in cam.to_dict().items() if k != "mount"}
     assert Camera.from_dict(old).mount == "mast"
+
+
+def test_overlapping_ground_patches_stack_in_order_so_the_later_one_is_seen():
+    # the plaza's lawn beds lie on its paved square: coplanar patches would z-fight
+    from synthgen.scene.model import PATCH_LIFT, PATCH_STEP, build_ground
+
+    ground = load_preset("plaza").ground
+    parts = build_ground(ground, np.random.default_rng(0))[1:]
+    assert [p.material for p in parts] == [patch.material for patch in ground.paths]
+    heights = [float(np.unique(np.asarray(p.mesh.vertices)[:, 2]).item()) for p in parts]
+    assert heights == pytest.approx([PATCH_LIFT + PATCH_STEP * k for k in range(len(parts))])
+    assert "grass" in [p.material for p in parts[1:]]   # a lawn drawn over the paving
+
+
+def test_every_shipped_outdoor_preset_has_lawn_or_verge():
+    # issue 22: lawns and verges wherever a real site would have them
+    for name in ("festival_entrance", "park", "plaza", "station_square", "street"):
+        preset = load_preset(name)
+        materials = {preset.ground.material} | {patch.material for patch in preset.ground.paths}
+        assert materials & {"grass", "grass_worn"}, name
