@@ -330,7 +330,7 @@ def run_predict(args: argparse.Namespace) -> int:
 # ----------------------------------------------------------------------------- experiment
 
 def add_experiment_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """Arguments of ``experiment`` (sub-commands: ``transfer``)."""
+    """Arguments of ``experiment`` (sub-commands: ``transfer``, ``scaling``)."""
     sub = parser.add_subparsers(dest="experiment", required=True)
     p = sub.add_parser("transfer", help="synthetic pre-training -> real fine-tuning, arms x seeds",
                        description="Train the transfer-learning arms with equal fine-tuning budgets and "
@@ -388,11 +388,22 @@ def add_experiment_args(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
     p.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")
     p.add_argument("--device", choices=("cpu", "cuda", "auto"), default=None,
                    help="override the budget's device (tiny/small/medium: cpu, full: auto)")
+    s = sub.add_parser("scaling", help="the data-scaling curve of several transfer runs (one per --views)",
+                       description="Collect the results.json of several 'experiment transfer' runs, one per "
+                                   "pre-training size (--views N), into OUT/scaling.md (arms by sizes, per "
+                                   "evaluation, alignment and metric), scaling.json and scaling.png (each headline "
+                                   "metric against the number of views). Nothing is retrained.")
+    s.add_argument("runs", nargs="+", metavar="RUN", help="experiment transfer folders (or their results.json)")
+    s.add_argument("--out", required=True, help="folder for scaling.md, scaling.json, scaling.png")
     return parser
 
 
 def run_experiment(args: argparse.Namespace) -> int:
-    """Run ``experiment transfer``; returns 0."""
+    """Run ``experiment transfer`` or ``experiment scaling``; returns 0."""
+    if args.experiment == "scaling":
+        from .experiment.scaling import run_scaling_cli
+
+        return run_scaling_cli(args)
     if args.experiment != "transfer":
         raise UsageError(f"unknown experiment {args.experiment!r}")
     import os
@@ -426,7 +437,7 @@ COMMANDS = {
     "train": (add_train_args, run_train, "train the depth pix2pix model on a synthgen dataset"),
     "evaluate": (add_evaluate_args, run_evaluate, "depth metrics of a checkpoint on a synthgen dataset"),
     "predict": (add_predict_args, run_predict, "predict metric depth (EXR + PNG) for images"),
-    "experiment": (add_experiment_args, run_experiment, "run a training experiment (transfer)"),
+    "experiment": (add_experiment_args, run_experiment, "run a training experiment (transfer; scaling collects transfer runs)"),
     "localize": (add_localize_args, run_localize,
                  "place people from boxes and depth on the ground plane: tracks, scene record, top-down map"),
 }
