@@ -379,6 +379,9 @@ def add_experiment_args(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
     p.add_argument("--views", type=int, default=None, metavar="N",
                    help="pre-train on N views of each synthetic set, taken by whole builds (sequences for sets "
                         "without builds) in a seeded order: one point of the data-scaling curve (default: all)")
+    p.add_argument("--hold-out-preset", default=None, metavar="NAME",
+                   help="leave the builds of this scene preset out of pre-training (before --views), so a "
+                        "--people-test crowd of it shows a site never seen")
     p.add_argument("--seeds", type=int, default=3, help="number of seeds (0, 1, ...; default 3)")
     p.add_argument("--arms", default="abcde",
                    help="subset of arms to run, e.g. 'ab' (default abcde; all: abcdefghijkl; the recipe arms: j old "

@@ -108,3 +108,39 @@ def test_subsample_views_takes_whole_sequences(fake_data8):
     assert subsample_views(src, 4).indices == sub.indices  # seeded
     with pytest.raises(UsageError, match="--views 9: the pre-training set"):
         subsample_views(src, 9)
+
+
+def _with_presets(root, preset_of_sequence):
+    """Rewrite each frame's meta ``scene`` (the fake writer records ``fake``)."""
+    import json
+    from pathlib import Path
+
+    for path in sorted(Path(root).glob("sequences/*/meta/*.json")):
+        meta = json.loads(path.read_text())
+        meta["scene"] = preset_of_sequence(meta["sequence"])
+        path.write_text(json.dumps(meta))
+    return root
+
+
+def test_hold_out_preset_leaves_out_its_builds_before_views(tmp_path):
+    from synthgen.testing import write_fake_dataset
+    from training.data.subset import subsample_views
+    from training.data.synthgen import SynthgenSource
+    from training.experiment.plan import _hold_out
+
+    root = _with_presets(write_fake_dataset(tmp_path / "ds", sequences=6, frames=2),
+                         lambda s: "park" if s % 3 == 0 else "plaza")
+    synth = {"outdoor": SynthgenSource(root)}
+    assert _hold_out(synth, "park") == {"preset": "park", "removed": {"outdoor": 4}}
+    kept = synth["outdoor"]
+    assert len(kept) == 8 and kept.n_groups == 4
+    assert {kept.preset(i) for i in range(len(kept))} == {"plaza"}
+    assert {kept.group(i) for i in range(len(kept))} == {"sequence 1", "sequence 2", "sequence 4", "sequence 5"}
+    assert subsample_views(kept, 4).n_groups == 2          # --views cuts what the hold-out left
+    with pytest.raises(UsageError, match="--hold-out-preset street: no pre-training frame uses it "
+                                         r"\(presets there: park, plaza\)"):
+        _hold_out({"outdoor": SynthgenSource(root)}, "street")
+    only_park = _with_presets(write_fake_dataset(tmp_path / "park", sequences=2, frames=1), lambda s: "park")
+    with pytest.raises(UsageError, match="every frame of the outdoor pre-training set is park"):
+        _hold_out({"outdoor": SynthgenSource(only_park)}, "park")
+    assert _hold_out({"outdoor": SynthgenSource(root)}, None) is None

@@ -6,6 +6,7 @@ taken in a seeded order until N views are reached.  A synthgen source names a
 frame's group with ``group(index)``: the sequence's meta ``build`` where the dataset
 records it (the sets of issue 22 do), else the sequence itself (every dataset
 rendered before them).  The last group taken is cut to reach exactly N.
+:func:`without_preset` leaves out the builds of one preset (``--hold-out-preset``).
 """
 
 from __future__ import annotations
@@ -54,6 +55,21 @@ class ViewSubset:
 
     def frame_labels(self, index: int) -> tuple[np.ndarray, dict[str, Any]]:
         return self.source.frame_labels(self.indices[index])
+
+    def group(self, index: int) -> str:
+        return self.source.group(self.indices[index])
+
+    def preset(self, index: int) -> str | None:
+        return self.source.preset(self.indices[index])
+
+
+def without_preset(source: Any, preset: str) -> ViewSubset:
+    """The frames of ``source`` not rendered from ``preset`` (``--hold-out-preset``), in their order.
+
+    Whole builds go, since a build has one preset.
+    """
+    keep = [i for i in range(len(source)) if source.preset(i) != preset]
+    return ViewSubset(source, keep, len({source.group(i) for i in keep}))
 
 
 def subsample_views(source: Any, n_views: int, seed: int = 0, flag: str = "--views") -> ViewSubset:

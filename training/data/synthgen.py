@@ -67,7 +67,11 @@ class SynthgenSource(RegisteredSource):
             raise UsageError(f"data {root}: the dataset has no completed frame"
                              + (" (empty manifest)" if split == "all" else f" in its {split} builds"))
         self._index = {(f.sequence, f.index): i for i, f in enumerate(self.frames)}
-        self._groups: dict[int, str] = {}
+        #: sequence -> (group name, preset), read once from the sequence's first frame's meta
+        self._sequence_info: dict[int, tuple[str, str | None]] = {}
+        self._first_of: dict[int, int] = {}
+        for i, f in enumerate(self.frames):
+            self._first_of.setdefault(f.sequence, i)
 
     kind = "synthgen"
     splits = ("all", "train", "test")
@@ -148,21 +152,25 @@ class SynthgenSource(RegisteredSource):
 
     def group(self, index: int) -> str:
         """The frame's build (meta ``build``, from issue 22's sets on) or else its sequence: the unit of a split."""
-        frame = self.frames[index]
-        seq = frame.sequence
-        if seq not in self._groups:
-            first = self.frames[self._index_of_first(seq)]
+        return self._info(index)[0]
+
+    def preset(self, index: int) -> str | None:
+        """The scene preset the frame was rendered from (meta ``scene``); None where it is unreadable."""
+        return self._info(index)[1]
+
+    def _info(self, index: int) -> tuple[str, str | None]:
+        seq = self.frames[index].sequence
+        if seq not in self._sequence_info:
+            first = self.frames[self._first_of[seq]]
             try:
-                build = first.meta.get("build")
+                meta = first.meta
+                build, preset = meta.get("build"), meta.get("scene")
             except Exception:  # unreadable meta: the sequence is its own group (load() reports the error)
-                build = None
+                build = preset = None
             finally:
                 first.release()
-            self._groups[seq] = f"build {build}" if build is not None else f"sequence {seq}"
-        return self._groups[seq]
-
-    def _index_of_first(self, sequence: int) -> int:
-        return min(i for (s, _), i in self._index.items() if s == sequence)
+            self._sequence_info[seq] = (f"build {build}" if build is not None else f"sequence {seq}", preset)
+        return self._sequence_info[seq]
 
     def load(self, index: int) -> DepthSample:
         """Read frame ``index``: RGB, depth (metres), valid = ROI pass & finite depth."""
@@ -231,6 +239,11 @@ class MixSource:
         """:meth:`SynthgenSource.group`, prefixed with the dataset's position."""
         j, i = self._locate(index)
         return f"m{j}/{self.sources[j].group(i)}"
+
+    def preset(self, index: int) -> str | None:
+        """:meth:`SynthgenSource.preset` of the dataset frame ``index`` falls into."""
+        j, i = self._locate(index)
+        return self.sources[j].preset(i)
 
     def frame_labels(self, index: int) -> tuple[np.ndarray, dict[str, Any]]:
         """:meth:`SynthgenSource.frame_labels` of the dataset frame ``index`` falls into."""

@@ -173,6 +173,8 @@ class Plan:
     n_bootstrap: int = N_BOOTSTRAP
     #: ``--views N``: ``{"n": N, "groups": {data key: builds (or sequences) used}}``; None: every view.
     views: dict[str, Any] | None = None
+    #: ``--hold-out-preset NAME``: ``{"preset": NAME, "removed": {data key: frames left out}}``; None: none.
+    hold_out: dict[str, Any] | None = None
 
 
 # ----------------------------------------------------------------------------- validation
@@ -204,7 +206,8 @@ def training_settings(plan: Plan) -> dict[str, Any]:
     return {"budget": plan.budget, "budget_settings": BUDGETS[plan.budget], "real": str(plan.real.resolve()),
             "real_kind": plan.real_kind, "real_train_n": len(plan.real_train), "real_max_depth": plan.real_max_depth,
             "synthetic": plan.synth_paths, "pretrain_encoding": PRETRAIN_ENCODING, "recipes": RECIPES,
-            "views": None if plan.views is None else plan.views["n"]}
+            "views": None if plan.views is None else plan.views["n"],
+            "hold_out_preset": None if plan.hold_out is None else plan.hold_out["preset"]}
 
 
 def plan_from_args(args: argparse.Namespace) -> Plan:
@@ -274,6 +277,7 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
     # the people test first: given the --synthetic dataset itself, pre-training keeps its train builds,
     # and --views then subsamples those
     people_test = _people_test(getattr(args, "people_test", None), synth, synth_paths)
+    hold_out = _hold_out(synth, getattr(args, "hold_out_preset", None))
     views = _subsample(synth, getattr(args, "views", None))
     kind = args.real_kind if args.real_kind != "auto" else detect_kind(args.real)
     if kind == "synthgen":
@@ -317,7 +321,7 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
                 zero_shot=zero_shot, zero_shot_paths=zero_shot_paths, people_test=people_test,
                 people_test_path=None if people_test is None else Path(args.people_test),
                 people_limit=people_limit, people_v1=people_v1, people_v1_paths=people_v1_paths, resume=resume, reevaluate=bool(getattr(args, "reevaluate", False)),
-                n_bootstrap=int(n_boot), views=views)
+                n_bootstrap=int(n_boot), views=views, hold_out=hold_out)
     if resume and (out / "experiment.json").is_file():
         _check_resume(plan)
     return plan
@@ -359,6 +363,37 @@ def open_people_v1(paths: list[str]) -> tuple[dict[str, Any], dict[str, str]]:
     return files, where
 
 
+def _hold_out(synth: dict[str, Any], preset: str | None) -> dict[str, Any] | None:
+    """``--hold-out-preset NAME``: the builds of that preset left out of every pre-training source, in place.
+
+    So a held-out crowd of that preset (``--people-test``) shows a site the model never saw.
+    A source without the preset is kept whole; :class:`UsageError` when no source has it, or
+    when it is all a source holds.
+    """
+    from ..data.subset import without_preset
+
+    if preset is None:
+        return None
+    removed: dict[str, int] = {}
+    seen: set[str] = set()
+    for key in list(synth):
+        source = synth[key]
+        presets = [source.preset(i) for i in range(len(source))]
+        seen.update(p for p in presets if p is not None)
+        n = presets.count(preset)
+        if n == 0:
+            continue
+        if n == len(presets):
+            raise UsageError(f"--hold-out-preset {preset}: every frame of the {key} pre-training set is "
+                             f"{preset}; nothing would be left to pre-train on")
+        synth[key] = without_preset(source, preset)
+        removed[key] = n
+    if not removed:
+        raise UsageError(f"--hold-out-preset {preset}: no pre-training frame uses it "
+                         f"(presets there: {', '.join(sorted(seen)) or 'none recorded'})")
+    return {"preset": preset, "removed": removed}
+
+
 def _subsample(synth: dict[str, Any], n_views: int | None) -> dict[str, Any] | None:
     """``--views N``: every pre-training source cut to N views by whole builds, in place (seeded)."""
     from ..data.subset import subsample_views
@@ -380,7 +415,7 @@ def _check_resume(plan: Plan) -> None:
         raise UsageError(f"--resume: {plan.out / 'experiment.json'} is not readable ({exc})") from None
     now = json.loads(json.dumps(training_settings(plan)))
     for key in ("budget", "budget_settings", "real", "real_kind", "real_train_n", "real_max_depth",
-                "pretrain_encoding", "recipes", "views"):
+                "pretrain_encoding", "recipes", "views", "hold_out_preset"):
         if saved.get(key) != now.get(key):
             raise UsageError(f"--resume: {key} differs from the finished runs in {plan.out} "
                              f"({saved.get(key)!r} there, {now.get(key)!r} now)")

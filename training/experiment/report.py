@@ -152,7 +152,8 @@ def aggregate(plan: Plan, runs: dict[str, dict[str, Any]], summary: dict[str, An
                            "aligns": list(ALIGNS), "bootstrap": {"resamples": plan.n_bootstrap,
                                                                  "seed": BOOTSTRAP_SEED, "level": 0.95},
                            "eval_version": EVAL_VERSION},
-            "pretrain_encoding": PRETRAIN_ENCODING, "views": plan.views, "arms": arms, "comparisons_vs_a": comparisons,
+            "pretrain_encoding": PRETRAIN_ENCODING, "views": plan.views,
+            "hold_out": plan.hold_out, "arms": arms, "comparisons_vs_a": comparisons,
             "paired_vs_a": paired, "contrasts": contrasts}
 
 
@@ -161,6 +162,13 @@ def _views_text(views: dict[str, Any] | None) -> str:
         return "all views of the pre-training set"
     return (f"{views['n']} views per pre-training set, by whole builds "
             f"({', '.join(f'{k}: {v} groups' for k, v in views['groups'].items())})")
+
+
+def _hold_out_text(hold_out: dict[str, Any] | None) -> str:
+    if not hold_out:
+        return ""
+    removed = ", ".join(f"{k}: {v} frames" for k, v in hold_out["removed"].items())
+    return f", preset `{hold_out['preset']}` left out ({removed})"
 
 
 def _paired(runs: dict[str, dict[str, Any]], arms: dict[str, Any], arm: str, ref: str, name: str, align: str,
@@ -213,7 +221,8 @@ def _held_out(plan: Plan) -> dict[str, Any]:
     """Preset and seed of the people test set, and whether they differ from every pre-training dataset's."""
     test = _render_configs(plan.people_test)[0]
     pre = [c for src in plan.synth_sources.values() for c in _render_configs(src)]
-    presets = sorted({name for c in pre for name in _presets_of(c)})
+    left_out = None if plan.hold_out is None else plan.hold_out["preset"]   # --hold-out-preset
+    presets = sorted({name for c in pre for name in _presets_of(c)} - {left_out})
     seeds = sorted({c.get("seed") for c in pre if c.get("seed") is not None})
     return {"preset": test.get("scene"), "seed": test.get("seed"), "pretrain_presets": presets,
             "pretrain_seeds": seeds, "preset_held_out": str(test.get("scene")) not in presets,
@@ -458,7 +467,8 @@ def results_markdown(results: dict[str, Any]) -> str:
               f"* model: {json.dumps(b['model'])}; temporal arm (d): k = {b['temporal_frames (arm d)']} previous frames",
               f"* pre-training: {b['pretrain']['steps']} steps (batch {b['pretrain']['batch_size']}, "
               f"{b['pretrain']['epochs']} epochs of {b['pretrain']['samples_per_epoch'] or 'all'} samples), "
-              f"{_views_text(results.get('views'))}; encodings by recipe {json.dumps(results['pretrain_encoding'])}",
+              f"{_views_text(results.get('views'))}{_hold_out_text(results.get('hold_out'))}; "
+              f"encodings by recipe {json.dumps(results['pretrain_encoding'])}",
               f"* fine-tuning: {b['finetune']['steps']} steps (batch {b['finetune']['batch_size']}, "
               f"{b['finetune']['epochs']} epochs of {b['finetune']['samples_per_epoch'] or 'all'} samples), max depth "
               f"{ev['max_depth']:g} m, encoder frozen for the first {b['finetune']['freeze_encoder_epochs']} "
