@@ -11,16 +11,23 @@ def _quad(pid, corners):
                           np.zeros(2, dtype=np.int64), ["matte"], {})
 
 
-def test_counts_pixel_centres_of_a_facing_rectangle_small_and_large():
-    cam = Camera(64, 48, 60.0, np.array([0.0, 0.0, 0.0]), yaw_deg=0.0, pitch_deg=0.0)
-    K, T = cam.K, cam.world_to_camera
+#: The cameras of these tests: 64x48 at the origin, looking along +x (y left, z up).
+CAM = Camera(64, 48, 60.0, np.array([0.0, 0.0, 0.0]), yaw_deg=0.0, pitch_deg=0.0)
+K, T = CAM.K, CAM.world_to_camera
+
+
+def _rect(pid, u0, u1, v0, v1, dist=10.0):
+    """A person quad covering pixels u0..u1, v0..v1 at ``dist`` metres in front of CAM."""
     f = K[0, 0]
 
+    def w(u, v):
+        return [dist, -(u - K[0, 2]) * dist / f, -(v - K[1, 2]) * dist / f]
+    return _quad(pid, [w(u0, v0), w(u1, v0), w(u1, v1), w(u0, v1)])
+
+
+def test_counts_pixel_centres_of_a_facing_rectangle_small_and_large():
     def rect(pid, dist, u0, u1, v0, v1):
-        # world point for pixel (u, v) at distance dist along +x (camera looks along +x, y left, z up)
-        def w(u, v):
-            return [dist, -(u - K[0, 2]) * dist / f, -(v - K[1, 2]) * dist / f]
-        return _quad(pid, [w(u0, v0), w(u1, v0), w(u1, v1), w(u0, v1)])
+        return _rect(pid, u0, u1, v0, v1, dist)
 
     small = rect(1, 10.0, 10.2, 14.8, 5.3, 8.7)      # covers columns 11..14, rows 6..8 -> 12 px
     large = rect(2, 2.0, -20.5, 30.5, 3.5, 40.5)     # columns 0..30, rows 4..40, past the left border
@@ -31,15 +38,7 @@ def test_counts_pixel_centres_of_a_facing_rectangle_small_and_large():
 
 
 def test_people_off_the_image_count_nothing_and_are_not_truncated():
-    cam = Camera(64, 48, 60.0, np.array([0.0, 0.0, 0.0]), yaw_deg=0.0, pitch_deg=0.0)
-    K, T = cam.K, cam.world_to_camera
-    f = K[0, 0]
-
-    def rect(pid, u0, u1, v0, v1, dist=10.0):
-        def w(u, v):
-            return [dist, -(u - K[0, 2]) * dist / f, -(v - K[1, 2]) * dist / f]
-        return _quad(pid, [w(u0, v0), w(u1, v0), w(u1, v1), w(u0, v1)])
-
+    rect = _rect
     people = [rect(1, -30.0, -0.6, 5.0, 20.0),        # left of the image, right edge short of column 0
               rect(2, 63.4, 90.0, 5.0, 20.0),         # right of the last column centre (63)
               rect(3, 10.0, 20.0, -40.0, -0.2),       # above
@@ -52,14 +51,7 @@ def test_people_off_the_image_count_nothing_and_are_not_truncated():
 
 
 def test_lens_truncation_tested_for_all_people_at_once_is_each_persons_own():
-    cam = Camera(64, 48, 60.0, np.array([0.0, 0.0, 0.0]), yaw_deg=0.0, pitch_deg=0.0)
-    K, T = cam.K, cam.world_to_camera
-    f = K[0, 0]
-
-    def rect(pid, u0, u1, v0, v1, dist=10.0):
-        def w(u, v):
-            return [dist, -(u - K[0, 2]) * dist / f, -(v - K[1, 2]) * dist / f]
-        return _quad(pid, [w(u0, v0), w(u1, v0), w(u1, v1), w(u0, v1)])
+    rect, f = _rect, K[0, 0]
 
     def in_view(points, near):   # a stand-in lens that shows only the left half of the image
         uv = points[:, :2] / points[:, 2:3] * f + K[:2, 2]
