@@ -26,7 +26,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from common import timed_render  # noqa: E402
+from common import add_render_args, timed_render  # noqa: E402
 
 
 
@@ -65,14 +65,7 @@ def camera_model_ms(args, frames: int = 20) -> tuple[float, tuple[int, int]]:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--backend", default="cycles")
-    p.add_argument("--resolution", default="320x240")
-    p.add_argument("--samples", type=int, default=16)
-    p.add_argument("--crowd", type=int, default=100)
-    p.add_argument("--hours", default="day")
-    p.add_argument("--sequences", type=int, default=2)
-    p.add_argument("--frames", type=int, default=3)
-    p.add_argument("--seed", type=int, default=0)
+    add_render_args(p, sequences=2, frames=3)
     p.add_argument("--repeat", type=int, default=2, help="clean/cctv pairs, alternating")
     args = p.parse_args()
 

@@ -7,6 +7,18 @@ import time
 from pathlib import Path
 
 
+def add_render_args(parser, *, sequences: int, frames: int) -> None:
+    """The render flags the render-timing benchmarks share (backend, size, samples, crowd, hours, seed)."""
+    parser.add_argument("--backend", default="cycles")
+    parser.add_argument("--resolution", default="320x240")
+    parser.add_argument("--samples", type=int, default=16)
+    parser.add_argument("--crowd", type=int, default=100)
+    parser.add_argument("--hours", default="day")
+    parser.add_argument("--sequences", type=int, default=sequences)
+    parser.add_argument("--frames", type=int, default=frames)
+    parser.add_argument("--seed", type=int, default=0)
+
+
 def rss_mb() -> float:
     """This process's resident set size in MiB (Linux /proc)."""
     with open("/proc/self/status") as f:

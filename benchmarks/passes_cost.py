@@ -20,21 +20,14 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from common import timed_render  # noqa: E402
+from common import add_render_args, timed_render  # noqa: E402
 
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--backend", default="cycles")
-    p.add_argument("--resolution", default="320x240")
-    p.add_argument("--samples", type=int, default=16)
-    p.add_argument("--crowd", type=int, default=100)
+    add_render_args(p, sequences=1, frames=4)
     p.add_argument("--people", default="primitive")
-    p.add_argument("--hours", default="day")
-    p.add_argument("--sequences", type=int, default=1)
-    p.add_argument("--frames", type=int, default=4)
-    p.add_argument("--seed", type=int, default=0)
     p.add_argument("--repeat", type=int, default=2, help="pairs, alternating")
     args = p.parse_args()
 

@@ -272,17 +272,23 @@ def _add_normal_aovs(s) -> None:
     pass takes the smooth normal on people only and the true normal elsewhere (a smooth
     normal averaged across a building's corner is no surface's normal)."""
     _register_aovs(s, NORMAL_AOVS)
-    for material in bpy.data.materials:
-        if material.node_tree is None:
-            continue
-        nodes, links = material.node_tree.nodes, material.node_tree.links
-        if any(n.bl_idname == "ShaderNodeOutputAOV" and n.aov_name == NORMAL_AOVS[0] for n in nodes):
-            continue
+    for nodes, links in _materials_without_aov(NORMAL_AOVS[0]):
         geometry = nodes.new("ShaderNodeNewGeometry")
         for name, socket in zip(NORMAL_AOVS, ("Normal", "True Normal")):
             out = nodes.new("ShaderNodeOutputAOV")
             out.aov_name = name
             links.new(geometry.outputs[socket], out.inputs["Color"])
+
+
+def _materials_without_aov(aov_name: str):
+    """``(nodes, links)`` of every node-tree material that has no AOV output named ``aov_name`` yet
+    (a material shared by several meshes, or a second build, is wired once)."""
+    for material in bpy.data.materials:
+        if material.node_tree is None:
+            continue
+        nodes, links = material.node_tree.nodes, material.node_tree.links
+        if not any(n.bl_idname == "ShaderNodeOutputAOV" and n.aov_name == aov_name for n in nodes):
+            yield nodes, links
 
 
 #: Person-mesh point attributes and view-layer AOVs of the ``motion`` pass: each vertex's world
@@ -299,12 +305,7 @@ def _add_motion_aovs(s, person_meshes) -> None:
         for mesh in person_meshes:
             if name not in mesh.attributes:
                 mesh.attributes.new(name, "FLOAT_VECTOR", "POINT")
-    for material in bpy.data.materials:
-        if material.node_tree is None:
-            continue
-        nodes, links = material.node_tree.nodes, material.node_tree.links
-        if any(n.bl_idname == "ShaderNodeOutputAOV" and n.aov_name == MOTION_AOVS[0] for n in nodes):
-            continue
+    for nodes, links in _materials_without_aov(MOTION_AOVS[0]):
         for name in MOTION_AOVS:
             attribute = nodes.new("ShaderNodeAttribute")
             attribute.attribute_type = "GEOMETRY"
