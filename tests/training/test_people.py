@@ -47,14 +47,25 @@ def test_oracle_true_depth_near_zero(crowd):
     assert sum(b["count"] for b in s["by_visibility"].values()) == s["count"]
     assert s["by_distance"]["0-10 m"]["count"] + s["by_distance"]["10-25 m"]["count"] > 0
     assert s["by_distance"]["50+ m"]["count"] > 0
+    assert s["spearman"] == pytest.approx(1.0)  # the true depth orders people exactly
     table = people_table(s)
-    assert "distance 25-50 m" in table and "visible 0.75-1" in table
+    assert "distance 25-50 m" in table and "visible 0.75-1" in table and "Spearman" in table
+
+
+def test_spearman_sees_a_reversed_order(crowd):
+    """A map whose person depths run backwards (far people predicted near) gets rho = -1."""
+    rows = [dict(r) for r in _oracle_rows(crowd[0])[0]]
+    for r in rows:
+        r["depth_pred_m"] = 1000.0 / r["depth_true_m"]
+    assert summarize_people(rows)["spearman"] == pytest.approx(-1.0)
+    assert summarize_people(rows[:2])["spearman"] is None  # too few people for a rank correlation
 
 
 def test_wrong_scale_is_seen_and_median_alignment_recovers(crowd):
     root, _ = crowd
     wrong = summarize_people(_oracle_rows(root, scale=1.2)[0])
     assert wrong["depth_rel"]["median"] == pytest.approx(0.2, abs=1e-4)
+    assert wrong["spearman"] == pytest.approx(1.0)  # one scale keeps the order
     assert wrong["ground_error_m"]["median"] > 1.0  # 20 % too far: metres off on the ground
     fixed = summarize_people(_oracle_rows(root, "median", scale=1.2)[0])
     assert fixed["ground_error_m"]["median"] < 0.03

@@ -26,7 +26,9 @@ Bins: by the true distance, the 3-D distance from the camera centre to the
 person's torso centre (``position + [0, 0, 0.62 height]``), in 0-10, 10-25,
 25-50, 50+ m; and by the metadata's ``visible_fraction`` (visible / unoccluded
 silhouette pixels; ``unknown`` when the metadata has none) in 0-0.25, 0.25-0.5,
-0.5-0.75, 0.75-1.  Each group reports ``count``, the median and the 90th percentile.
+0.5-0.75, 0.75-1.  Each group reports ``count``, the median and the 90th percentile, and
+``spearman``: the rank correlation of the predicted and true person depths (each the median over
+the person's instance pixels), i.e. whether the map orders people by distance (NaN below 3 people).
 
 Resolution: predictions are compared at the label resolution; a prediction at
 another size (the model's S x S) is resized bilinearly to the label size first,
@@ -48,6 +50,8 @@ import numpy as np
 
 from synthgen.core.camera import unproject
 from synthgen.core.lens import is_identity, undistort_pixels
+
+from .people_boxes import spearman
 
 DISTANCE_BINS: tuple[tuple[str, float, float], ...] = (("0-10 m", 0.0, 10.0), ("10-25 m", 10.0, 25.0),
                                                        ("25-50 m", 25.0, 50.0), ("50+ m", 50.0, np.inf))
@@ -134,7 +138,8 @@ def person_errors(pred: np.ndarray, gt: np.ndarray, instance: np.ndarray, meta: 
     Returns
     -------
     list of dicts: ``key``, ``id``, ``distance_m``, ``visible_fraction`` (or None),
-    ``n_pixels``, and :data:`ERROR_KEYS`.
+    ``n_pixels``, ``depth_pred_m`` and ``depth_true_m`` (medians over the person's pixels, metres),
+    and :data:`ERROR_KEYS`.
     """
     gt = np.asarray(gt, dtype=np.float32)
     H, W = gt.shape
@@ -175,6 +180,7 @@ def person_errors(pred: np.ndarray, gt: np.ndarray, instance: np.ndarray, meta: 
                     "ground_error_m": float(np.linalg.norm(est - pos[:2])),
                     "foot_error_m": float(np.linalg.norm(foot - pos[:2])),
                     "depth_abs_m": float(np.median(err)), "depth_rel": float(np.median(err / zg)),
+                    "depth_pred_m": float(np.median(zp)), "depth_true_m": float(np.median(zg)),
                     "oracle_ground_error_m": float(np.linalg.norm(est_o - pos[:2]))})
     return out
 
@@ -185,6 +191,8 @@ def _stats(rows: list[Mapping[str, Any]]) -> dict[str, Any]:
         vals = np.asarray([r[k] for r in rows], dtype=np.float64)
         out[k] = ({"median": float(np.median(vals)), "p90": float(np.percentile(vals, 90))} if vals.size
                   else {"median": None, "p90": None})
+    rho = spearman([r["depth_pred_m"] for r in rows], [r["depth_true_m"] for r in rows])
+    out["spearman"] = None if not np.isfinite(rho) else rho
     return out
 
 
@@ -210,13 +218,13 @@ def _fmt(v: Any, digits: int = 2) -> str:
 def people_table(summary: Mapping[str, Any]) -> str:
     """Readable fixed-width table: one row per group, median / p90 of each error."""
     heads = ["group", "count", "ground m (med/p90)", "foot m (med/p90)", "depth abs m (med/p90)",
-             "depth rel (med/p90)", "oracle ground m"]
+             "depth rel (med/p90)", "oracle ground m", "Spearman ρ"]
     rows = [heads]
 
     def row(name: str, s: Mapping[str, Any]) -> list[str]:
         cell = lambda k, d=2: f"{_fmt(s[k]['median'], d)} / {_fmt(s[k]['p90'], d)}"  # noqa: E731
         return [name, str(s["count"]), cell("ground_error_m"), cell("foot_error_m"), cell("depth_abs_m"),
-                cell("depth_rel", 3), _fmt(s["oracle_ground_error_m"]["median"])]
+                cell("depth_rel", 3), _fmt(s["oracle_ground_error_m"]["median"]), _fmt(s.get("spearman"), 3)]
 
     rows.append(row("all", summary))
     for name, s in summary["by_distance"].items():

@@ -133,7 +133,7 @@ PEOPLE_ALIGNS = ("none", "median")
 N_BOOTSTRAP = 2000
 BOOTSTRAP_SEED = 0
 #: Bumped when the evaluation code changes what an eval JSON holds: older files are recomputed.
-EVAL_VERSION = 2
+EVAL_VERSION = 3
 N_SAMPLE_IMAGES = 4
 
 

@@ -256,6 +256,7 @@ def _people_aggregate(evs: list[dict[str, Any]]) -> dict[str, Any]:
             for k in ERROR_KEYS:
                 for stat in ("median", "p90"):
                     g[f"{k}_{stat}"] = _mean_sd([x[k][stat] for x in groups])
+            g["spearman"] = _mean_sd([x.get("spearman") for x in groups])
             return g
 
         entry = agg(sums)
@@ -380,15 +381,16 @@ def people_markdown(results: dict[str, Any]) -> list[str]:
              "ground-plane position error: the mask's pixels back-projected with the predicted depth (undistorted "
              "with the lens `dist` when present), projected to z = 0, per-axis median, distance to the true "
              "`position` (*foot*: only the lowest 10 % of the mask's rows). *Oracle*: the same estimator with the "
-             "true depth (its floor). Cells: mean ± s.d. over seeds of each seed's median (p90).", "",
+             "true depth (its floor). *ρ*: Spearman's rank correlation of the predicted and true person depths "
+             "(medians over the instance pixels). Cells: mean ± s.d. over seeds of each seed's median (p90).", "",
              "| arm | model | align | people | ground m median | ground m p90 | foot m median | depth abs m median "
-             "| depth rel median | oracle ground m |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "| depth rel median | oracle ground m | Spearman ρ |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for arm, e, name, align, p in rows:
         c = lambda k: _cell(*p[k], e["n_seeds"], "x")  # noqa: E731
         lines.append(f"| ({arm}) | {'pre-trained' if name.startswith('pre_') else 'fine-tuned'} | {align} | "
                      f"{p['count']} | {c('ground_error_m_median')} | {c('ground_error_m_p90')} | "
                      f"{c('foot_error_m_median')} | {c('depth_abs_m_median')} | {c('depth_rel_median')} | "
-                     f"{c('oracle_ground_error_m_median')} |")
+                     f"{c('oracle_ground_error_m_median')} | {c('spearman')} |")
     lines += ["", "Ground-plane error (median, metres) by true distance, metric depth:", ""]
     bins = list(rows[0][4]["by_distance"])
     lines += ["| arm | model | " + " | ".join(bins) + " |", "|---|---|" + "---|" * len(bins)]

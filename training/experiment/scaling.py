@@ -25,7 +25,7 @@ from synthgen.errors import UsageError
 #: Depth metrics read from every run's per-image evaluations (``arms[arm]["evals"]``).
 DEPTH_METRICS = ("abs_rel", "rmse", "delta1")
 #: People-level keys of the held-out synthgen crowd (``arms[arm]["people"]``): median over people.
-PEOPLE_METRICS = ("ground_error_m_median", "depth_rel_median")
+PEOPLE_METRICS = ("ground_error_m_median", "depth_rel_median", "spearman")
 #: Distance bins of the held-out crowd reported on their own (issue 23's targets are per bin).
 PEOPLE_BINS = ("10-25 m", "25-50 m")
 #: People-v1 keys (``people_v1[set]["models"]``), averaged over seeds.
@@ -38,6 +38,7 @@ HEADLINE = (("pre_zs_outdoor_lidar", "lsq", "abs_rel"),
             ("pre_zs_outdoor_lidar", "none", "abs_rel"),
             ("pre_people", "none", "ground_error_m_median [10-25 m]"),
             ("pre_people", "none", "ground_error_m_median [25-50 m]"),
+            ("pre_people", "none", "spearman"),
             ("pv1_pretrain:street_people", "metric", "depth_abs_rel"),
             ("pv1_pretrain:street_people", "metric", "spearman"),
             ("eval", "none", "abs_rel"),
@@ -105,7 +106,7 @@ def scaling_points(runs: list[tuple[int, dict[str, Any], Path]]) -> list[dict[st
                                          "ci95": (block.get("ci95") or {}).get(metric)})
             for source, by_align in (entry.get("people") or {}).items():
                 for align, p in by_align.items():
-                    for metric in PEOPLE_METRICS:
+                    for metric in (m for m in PEOPLE_METRICS if m in p):
                         rows.append({**base, "source": source, "align": align, "metric": metric,
                                      "mean": p[metric][0], "sd": p[metric][1], "ci95": None})
                         for b in PEOPLE_BINS:
