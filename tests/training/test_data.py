@@ -137,6 +137,8 @@ def test_hold_out_preset_leaves_out_its_builds_before_views(tmp_path):
     assert {kept.preset(i) for i in range(len(kept))} == {"plaza"}
     assert {kept.group(i) for i in range(len(kept))} == {"sequence 1", "sequence 2", "sequence 4", "sequence 5"}
     assert subsample_views(kept, 4).n_groups == 2          # --views cuts what the hold-out left
+    from training.experiment.report import _render_configs  # the report still finds the render config
+    assert _render_configs(subsample_views(kept, 4)) == _render_configs(SynthgenSource(root)) != [{}]
     with pytest.raises(UsageError, match="--hold-out-preset street: no pre-training frame uses it "
                                          r"\(presets there: park, plaza\)"):
         _hold_out({"outdoor": SynthgenSource(root)}, "street")

@@ -67,3 +67,28 @@ def test_header_version_check(tmp_path):
     (tmp_path / fmt.DATASET_FILE).write_text(json.dumps({"format_version": "9.0"}))
     with pytest.raises(fmt.FormatError, match="not supported"):
         open_dataset(tmp_path)
+
+
+@pytest.mark.parametrize("compact", [True, False], ids=["compact", "indented"])
+def test_read_frame_origin_matches_a_full_parse(tmp_path, compact):
+    """Scene, build and view come from the head and tail; every other layout is parsed whole."""
+    people = [{"id": i, "position": [i * 0.5, 1.0, 0.0], "scene": "not this one", "build": 99} for i in range(50)]
+    metas = {
+        "writer": {"sequence": 3, "K": [[1.0, 0, 0]], "camera": {"mount": "mast", "scene": "nested"},
+                   "seed": 7, "scene": "park", "people": people, "weather": {"kind": "fog"},
+                   "build": 1, "view": 5},
+        "no_build": {"seed": 7, "scene": "plaza", "people": people},          # before issue 22
+        "nested_tail": {"scene": "street", "people": people, "x": {"build": 1, "view": 2}},
+        "scene_after_people": {"people": people, "scene": "street", "build": 4, "view": 0},
+        "null_build": {"scene": "park", "people": [], "build": None, "view": None},
+    }
+    for name, meta in metas.items():
+        path = tmp_path / f"{name}.json"
+        fmt.write_json(path, meta, compact=compact)
+        want = {k: meta.get(k) for k in ("scene", "build", "view")}
+        assert fmt.read_frame_origin(path) == want, name
+    with pytest.raises(fmt.FormatError, match="missing"):
+        fmt.read_frame_origin(tmp_path / "absent.json")
+    (tmp_path / "bad.json").write_text('{"scene": "park", "people": [1, 2')
+    with pytest.raises(fmt.FormatError, match="invalid JSON"):
+        fmt.read_frame_origin(tmp_path / "bad.json")

@@ -161,14 +161,14 @@ class SynthgenSource(RegisteredSource):
     def _info(self, index: int) -> tuple[str, str | None]:
         seq = self.frames[index].sequence
         if seq not in self._sequence_info:
+            from synthgen.dataset.format import read_frame_origin
+
             first = self.frames[self._first_of[seq]]
-            try:
-                meta = first.meta
-                build, preset = meta.get("build"), meta.get("scene")
+            try:  # without decoding the people: a 10,000-view set is read in seconds, not minutes
+                origin = read_frame_origin(first.path("meta"))
+                build, preset = origin["build"], origin["scene"]
             except Exception:  # unreadable meta: the sequence is its own group (load() reports the error)
                 build = preset = None
-            finally:
-                first.release()
             self._sequence_info[seq] = (f"build {build}" if build is not None else f"sequence {seq}", preset)
         return self._sequence_info[seq]
 
