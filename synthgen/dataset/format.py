@@ -338,13 +338,13 @@ _HEAD_BYTES = 65536
 
 
 def read_frame_origin(path: str | os.PathLike) -> dict[str, Any]:
-    """``scene`` (the preset), ``build`` and ``view`` of a per-frame meta file, without decoding its people.
+    """``scene`` (the preset), ``camera``, ``build`` and ``view`` of a per-frame meta file, without its people.
 
-    A 200-person meta is ~0.65 MB of floats; reading a set's presets and builds with
-    :func:`read_json` costs ~30 ms per frame (5 minutes for 10,000 views).  The writer
-    (:func:`synthgen.render.job.write_frame`) puts ``scene`` before ``people`` and
-    ``build``, ``view`` last, so this decodes the top-level keys from the start until
-    ``scene`` and matches the last two at the end.  The tail match is exact: the file
+    A 200-person meta is ~0.65 MB of floats; reading a set's presets, cameras and builds
+    with :func:`read_json` costs ~30 ms per frame (5 minutes for 10,000 views).  The writer
+    (:func:`synthgen.render.job.write_frame`) puts ``camera`` and ``scene`` before ``people``
+    and ``build``, ``view`` last, so this decodes the top-level keys from the start until
+    both are found and matches the last two at the end.  The tail match is exact: the file
     must end with ``"view": N}``, so the closing brace is the top-level object's.
     Any other layout (older sets, hand-written meta) falls back to a full parse.
     Missing keys are None.  :class:`FormatError` naming the file when it is missing or invalid.
@@ -357,46 +357,49 @@ def read_frame_origin(path: str | os.PathLike) -> dict[str, Any]:
             tail = f.read().decode("utf-8", errors="ignore")
     except FileNotFoundError:
         raise FormatError(f"{path}: missing") from None
-    scene, found = _scan_top_level(head, "scene", stop="people")
+    found = _scan_top_level(head, ("scene", "camera"), stop="people")
     m = _ORIGIN_TAIL.search(tail)
-    if not found or m is None:
+    if found is None or m is None:
         meta = read_json(path)
         if not isinstance(meta, dict):
             raise FormatError(f"{path}: not a JSON object")
-        return {"scene": meta.get("scene"), "build": meta.get("build"), "view": meta.get("view")}
+        return {k: meta.get(k) for k in ("scene", "camera", "build", "view")}
     build, view = (None if g == "null" else int(g) for g in m.groups())
-    return {"scene": scene, "build": build, "view": view}
+    return {**found, "build": build, "view": view}
 
 
-def _scan_top_level(text: str, key: str, stop: str) -> tuple[Any, bool]:
-    """The value of top-level ``key`` of the JSON object starting ``text``, decoding keys in order.
+def _scan_top_level(text: str, keys: tuple[str, ...], stop: str) -> dict[str, Any] | None:
+    """Top-level ``keys`` of the JSON object starting ``text``, decoding its keys in order.
 
-    ``(value, True)`` when found before ``stop`` (a key not worth decoding) and within ``text``;
-    else ``(None, False)``.
+    The values when all are found before ``stop`` (a key not worth decoding) and within
+    ``text``; else None.
     """
     decoder = json.JSONDecoder()
     ws = re.compile(r"\s*")
     i = ws.match(text, 0).end()
     if text[i:i + 1] != "{":
-        return None, False
+        return None
     i += 1
+    found: dict[str, Any] = {}
     try:
         while True:
             i = ws.match(text, i).end()
             name, i = decoder.raw_decode(text, i)
             i = ws.match(text, i).end()
             if not isinstance(name, str) or text[i:i + 1] != ":" or name == stop:
-                return None, False
+                return None
             i = ws.match(text, i + 1).end()
             value, i = decoder.raw_decode(text, i)
-            if name == key:
-                return value, True
+            if name in keys:
+                found[name] = value
+                if len(found) == len(keys):
+                    return found
             i = ws.match(text, i).end()
             if text[i:i + 1] != ",":
-                return None, False
+                return None
             i += 1
     except (json.JSONDecodeError, ValueError):  # cut off at the head's end, or not JSON
-        return None, False
+        return None
 
 
 # --------------------------------------------------------------------------- derived masks

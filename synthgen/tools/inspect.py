@@ -251,12 +251,17 @@ def inspect_dataset(path: str | os.PathLike, out: str | os.PathLike | None = Non
 
 
 def sequence_cameras(frames: list[Frame]) -> CameraStats:
-    """The camera of every sequence (its first listed frame's metadata; the camera is static)."""
+    """The camera of every sequence (its first listed frame's metadata; the camera is static).
+
+    Read without the people (:func:`synthgen.dataset.format.read_frame_origin`): seconds for
+    10,000 views instead of minutes, and nothing cached.
+    """
     stats, seen = CameraStats(), set()
     for frame in sorted(frames, key=lambda f: (f.sequence, f.index)):
         if frame.sequence not in seen:
             seen.add(frame.sequence)
-            stats.add(frame.meta)
+            origin = fmt.read_frame_origin(frame.path("meta"))
+            stats.add({"sequence": frame.sequence, **{k: v for k, v in origin.items() if v is not None}})
     return stats
 
 

@@ -85,7 +85,7 @@ def test_read_frame_origin_matches_a_full_parse(tmp_path, compact):
     for name, meta in metas.items():
         path = tmp_path / f"{name}.json"
         fmt.write_json(path, meta, compact=compact)
-        want = {k: meta.get(k) for k in ("scene", "build", "view")}
+        want = {k: meta.get(k) for k in ("scene", "camera", "build", "view")}
         assert fmt.read_frame_origin(path) == want, name
     with pytest.raises(fmt.FormatError, match="missing"):
         fmt.read_frame_origin(tmp_path / "absent.json")
