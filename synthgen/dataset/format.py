@@ -335,6 +335,7 @@ def read_json(path: str | os.PathLike) -> Any:
 
 _ORIGIN_TAIL = re.compile(r',\s*"build"\s*:\s*(-?\d+|null)\s*,\s*"view"\s*:\s*(-?\d+|null)\s*\}\s*\Z')
 _HEAD_BYTES = 65536
+_WS = re.compile(r"\s*")
 
 
 def read_frame_origin(path: str | os.PathLike) -> dict[str, Any]:
@@ -342,12 +343,13 @@ def read_frame_origin(path: str | os.PathLike) -> dict[str, Any]:
 
     A 200-person meta is ~0.65 MB of floats; reading a set's presets, cameras and builds
     with :func:`read_json` costs ~30 ms per frame (5 minutes for 10,000 views).  The writer
-    (:func:`synthgen.render.job.write_frame`) puts ``camera`` and ``scene`` before ``people``
-    and ``build``, ``view`` last, so this decodes the top-level keys from the start until
-    both are found and matches the last two at the end.  The tail match is exact: the file
-    must end with ``"view": N}``, so the closing brace is the top-level object's.
-    Any other layout (older sets, hand-written meta) falls back to a full parse.
-    Missing keys are None.  :class:`FormatError` naming the file when it is missing or invalid.
+    (:func:`synthgen.render.job.write_frame`, key order in ``docs/format.md``) puts ``camera``
+    (absent under ``--camera clean``) and then ``scene`` before ``people``, and ``build``,
+    ``view`` last.  So this decodes the top-level keys from the start until ``scene`` and
+    matches the last two at the end.  The tail match is exact: the file must end with
+    ``"view": N}``, so that closing brace is the top-level object's.  Any other layout (older
+    sets, hand-written meta) falls back to a full parse.  Missing keys are None.
+    :class:`FormatError` naming the file when it is missing or invalid.
     """
     path = Path(path)
     try:
@@ -357,44 +359,41 @@ def read_frame_origin(path: str | os.PathLike) -> dict[str, Any]:
             tail = f.read().decode("utf-8", errors="ignore")
     except FileNotFoundError:
         raise FormatError(f"{path}: missing") from None
-    found = _scan_top_level(head, ("scene", "camera"), stop="people")
+    before = _keys_before(head, "scene", stop="people")
     m = _ORIGIN_TAIL.search(tail)
-    if found is None or m is None:
+    if before is None or m is None:
         meta = read_json(path)
         if not isinstance(meta, dict):
             raise FormatError(f"{path}: not a JSON object")
         return {k: meta.get(k) for k in ("scene", "camera", "build", "view")}
     build, view = (None if g == "null" else int(g) for g in m.groups())
-    return {**found, "build": build, "view": view}
+    return {"scene": before["scene"], "camera": before.get("camera"), "build": build, "view": view}
 
 
-def _scan_top_level(text: str, keys: tuple[str, ...], stop: str) -> dict[str, Any] | None:
-    """Top-level ``keys`` of the JSON object starting ``text``, decoding its keys in order.
+def _keys_before(text: str, key: str, stop: str) -> dict[str, Any] | None:
+    """Every top-level key of the JSON object starting ``text`` up to and including ``key``.
 
-    The values when all are found before ``stop`` (a key not worth decoding) and within
-    ``text``; else None.
+    Decoded in order; None when ``stop`` (a key not worth decoding) or the end of ``text``
+    comes first, or ``text`` is not a JSON object.
     """
     decoder = json.JSONDecoder()
-    ws = re.compile(r"\s*")
-    i = ws.match(text, 0).end()
+    i = _WS.match(text, 0).end()
     if text[i:i + 1] != "{":
         return None
     i += 1
     found: dict[str, Any] = {}
     try:
         while True:
-            i = ws.match(text, i).end()
+            i = _WS.match(text, i).end()
             name, i = decoder.raw_decode(text, i)
-            i = ws.match(text, i).end()
+            i = _WS.match(text, i).end()
             if not isinstance(name, str) or text[i:i + 1] != ":" or name == stop:
                 return None
-            i = ws.match(text, i + 1).end()
-            value, i = decoder.raw_decode(text, i)
-            if name in keys:
-                found[name] = value
-                if len(found) == len(keys):
-                    return found
-            i = ws.match(text, i).end()
+            i = _WS.match(text, i + 1).end()
+            found[name], i = decoder.raw_decode(text, i)
+            if name == key:
+                return found
+            i = _WS.match(text, i).end()
             if text[i:i + 1] != ",":
                 return None
             i += 1

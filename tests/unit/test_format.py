@@ -81,6 +81,7 @@ def test_read_frame_origin_matches_a_full_parse(tmp_path, compact):
         "nested_tail": {"scene": "street", "people": people, "x": {"build": 1, "view": 2}},
         "scene_after_people": {"people": people, "scene": "street", "build": 4, "view": 0},
         "null_build": {"scene": "park", "people": [], "build": None, "view": None},
+        "clean_camera": {"sequence": 0, "seed": 1, "scene": "plaza", "people": people, "build": 0, "view": 0},
     }
     for name, meta in metas.items():
         path = tmp_path / f"{name}.json"
