@@ -28,7 +28,7 @@ person's torso centre (``position + [0, 0, 0.62 height]``), in 0-10, 10-25,
 silhouette pixels; ``unknown`` when the metadata has none) in 0-0.25, 0.25-0.5,
 0.5-0.75, 0.75-1.  Each group reports ``count``, the median and the 90th percentile, and
 ``spearman``: the rank correlation of the predicted and true person depths (each the median over
-the person's instance pixels), i.e. whether the map orders people by distance (NaN below 3 people).
+the person's instance pixels), i.e. whether the map orders people by distance (None below 3 people).
 
 Resolution: predictions are compared at the label resolution; a prediction at
 another size (the model's S x S) is resized bilinearly to the label size first,
