@@ -40,7 +40,7 @@ class ViewSubset:
         return len(self.indices)
 
     def __getattr__(self, name: str) -> Any:
-        if name in ("default_max_depth", "roi_max_depth", "split"):
+        if name in ("default_max_depth", "roi_max_depth", "split", "dataset", "sources"):  # the render config too
             return getattr(self.source, name)
         raise AttributeError(name)
 

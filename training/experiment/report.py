@@ -198,8 +198,6 @@ def _paired(runs: dict[str, dict[str, Any]], arms: dict[str, Any], arm: str, ref
 
 def _render_configs(source: Any) -> list[dict[str, Any]]:
     """The render configs (``dataset.json["config"]``) of a synthgen source or mix (or a subset of one)."""
-    while hasattr(source, "indices") and hasattr(source, "source"):  # ViewSubset (--views, --hold-out-preset)
-        source = source.source
     subs = getattr(source, "sources", None) or [source]
     out = []
     for s in subs:
