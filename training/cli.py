@@ -382,7 +382,11 @@ def add_experiment_args(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
     p.add_argument("--hold-out-preset", default=None, metavar="NAME",
                    help="leave the builds of this scene preset out of pre-training (before --views), so a "
                         "--people-test crowd of it shows a site never seen")
-    p.add_argument("--seeds", type=int, default=3, help="number of seeds (0, 1, ...; default 3)")
+    p.add_argument("--seeds", type=int, default=3, help="number of seeds (default 3)")
+    p.add_argument("--first-seed", type=int, default=0,
+                   help="the seeds are FIRST .. FIRST+N-1 (default 0). To train seeds in separate processes "
+                        "or machines, give each its own --out and --first-seed, copy their arms/X/seedN "
+                        "folders into one experiment and aggregate them there with --resume")
     p.add_argument("--arms", default="abcde",
                    help="subset of arms to run, e.g. 'ab' (default abcde; all: abcdefghijkl; the recipe arms: j old "
                         "recipe, k new recipe, l new recipe without the camera, with b: bjkl)")

@@ -102,6 +102,7 @@ def test_transfer_bad_input(exp_data, tmp_path, capsys):
         (["experiment", "transfer", "--synthetic", str(tmp_path / "nope"), "--real", str(exp_data / "nyu2_mini"),
           "--out", str(out)], "no such file"),
         (_argv(exp_data, out, "--seeds", "0"), "--seeds"),
+        (_argv(exp_data, out, "--first-seed", "-1"), "--first-seed -1"),
         (_argv(exp_data, out, "--arms", "xz"), "--arms"),
         (["experiment", "transfer", "--synthetic", str(exp_data / "nyu2_mini"), "--real", str(exp_data / "nyu2_mini"),
           "--out", str(out)], "not a synthgen dataset"),
@@ -190,6 +191,26 @@ def test_transfer_resume_skips_finished_runs(exp_data, tmp_path, capsys):
     assert main(_argv(exp_data, out, "--seeds", "2", "--resume", "--budget", "small", *extra)) == 2
     assert "--resume: budget differs" in capsys.readouterr().err
     assert _mtimes(out / "arms") == after
+
+
+def test_transfer_seeds_run_apart_then_merge(exp_data, tmp_path, capsys):
+    """--first-seed trains seed 1 in its own folder; copied in, --resume aggregates seeds 0 and 1 untrained."""
+    import shutil
+
+    out, apart = tmp_path / "run", tmp_path / "seed1"
+    assert main(_argv(exp_data, apart, "--seeds", "1", "--first-seed", "1", "--arms", "a")) == 0
+    assert "seeds [1]" in capsys.readouterr().out
+    assert json.loads((apart / "results.json").read_text())["arms_finished"] == {"a": [1]}
+    cfg = json.loads((apart / "arms" / "a" / "seed1" / "finetune" / "done.json").read_text())["config"]
+    assert cfg["seed"] == 1  # the same seed a 2-seed run would give its second run
+    assert main(_argv(exp_data, out, "--seeds", "1", "--arms", "a")) == 0
+    shutil.copytree(apart / "arms" / "a" / "seed1", out / "arms" / "a" / "seed1")
+    capsys.readouterr()
+    assert main(_argv(exp_data, out, "--seeds", "2", "--arms", "a", "--resume")) == 0
+    log = capsys.readouterr().out
+    assert "arm a seed 1: finished earlier, training skipped" in log and "fine-tuning on real" not in log
+    res = json.loads((out / "results.json").read_text())
+    assert res["arms_finished"] == {"a": [0, 1]} and res["arms"]["a"]["n_seeds"] == 2
 
 
 def test_transfer_refuses_nyu_mini_with_nyu_test(exp_data, tmp_path, capsys):

@@ -220,6 +220,9 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
         raise UsageError(f"--budget {args.budget!r}: must be one of {', '.join(BUDGETS)}")
     if args.seeds < 1:
         raise UsageError(f"--seeds {args.seeds}: must be >= 1 (>= 3 for a spread)")
+    first_seed = getattr(args, "first_seed", 0)
+    if first_seed < 0:
+        raise UsageError(f"--first-seed {first_seed}: must be >= 0")
     arms = list(dict.fromkeys(args.arms))
     bad = [a for a in arms if a not in ARMS]
     if bad or not arms:
@@ -311,7 +314,7 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
         check_no_overlap(train_src, zero_shot[name], "fine-tuning")
     people_v1, people_v1_paths = open_people_v1(list(getattr(args, "people_v1", None) or []))
     argv = getattr(args, "argv", None) or sys.argv
-    plan = Plan(out=out, budget=args.budget, seeds=list(range(args.seeds)), arms=arms, skipped=skipped,
+    plan = Plan(out=out, budget=args.budget, seeds=list(range(first_seed, first_seed + args.seeds)), arms=arms, skipped=skipped,
                 synthetic=Path(synthetic[0]) if synthetic else None, synthetic_indoor=None if args.synthetic_indoor is None else
                 Path(args.synthetic_indoor), real=Path(args.real), real_kind=kind, real_train=train_src,
                 real_test=test_src, synth_sources=synth, eigen_crop=bool(args.eigen_crop), device=args.device,
