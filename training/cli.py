@@ -369,6 +369,9 @@ def add_experiment_args(parser: argparse.ArgumentParser) -> argparse.ArgumentPar
     p.add_argument("--resume", action="store_true",
                    help="reuse --out: skip finished arm/seed runs, redo interrupted ones, recompute missing or "
                         "outdated evaluations from the saved checkpoints, aggregate what is finished")
+    p.add_argument("--no-train", action="store_true",
+                   help="with --resume: train nothing; evaluate the runs trained earlier and aggregate them "
+                        "(e.g. after copying in seeds trained apart with --first-seed)")
     p.add_argument("--reevaluate", action="store_true",
                    help="with --resume: recompute every evaluation from the saved checkpoints")
     p.add_argument("--budget", choices=("tiny", "small", "medium", "large", "full"), default="small",

@@ -103,6 +103,7 @@ def test_transfer_bad_input(exp_data, tmp_path, capsys):
           "--out", str(out)], "no such file"),
         (_argv(exp_data, out, "--seeds", "0"), "--seeds"),
         (_argv(exp_data, out, "--first-seed", "-1"), "--first-seed -1"),
+        (_argv(exp_data, out, "--no-train"), "--no-train: needs --resume"),
         (_argv(exp_data, out, "--arms", "xz"), "--arms"),
         (["experiment", "transfer", "--synthetic", str(exp_data / "nyu2_mini"), "--real", str(exp_data / "nyu2_mini"),
           "--out", str(out)], "not a synthgen dataset"),
@@ -211,6 +212,16 @@ def test_transfer_seeds_run_apart_then_merge(exp_data, tmp_path, capsys):
     assert "arm a seed 1: finished earlier, training skipped" in log and "fine-tuning on real" not in log
     res = json.loads((out / "results.json").read_text())
     assert res["arms_finished"] == {"a": [0, 1]} and res["arms"]["a"]["n_seeds"] == 2
+    # --no-train aggregates what is trained and trains nothing: arm b and seed 2 stay untrained
+    before = _mtimes(out / "arms")
+    assert main(_argv(exp_data, out, "--seeds", "3", "--arms", "ab", "--resume", "--no-train")) == 0
+    log = capsys.readouterr().out
+    assert "arm b seed 0: not trained, skipped (--no-train)" in log and "arm a seed 2: not trained" in log
+    assert "pre-training on" not in log and "fine-tuning on real" not in log
+    assert not (out / "arms" / "b").exists() and not (out / "arms" / "a" / "seed2").exists()
+    assert {k: v for k, v in _mtimes(out / "arms").items() if "/finetune/" in k} == \
+        {k: v for k, v in before.items() if "/finetune/" in k}
+    assert json.loads((out / "results.json").read_text())["arms_finished"] == {"a": [0, 1]}
 
 
 def test_transfer_refuses_nyu_mini_with_nyu_test(exp_data, tmp_path, capsys):

@@ -170,6 +170,8 @@ class Plan:
     people_v1_paths: dict[str, str] = field(default_factory=dict)
     resume: bool = False
     reevaluate: bool = False
+    #: ``--no-train`` (with ``--resume``): train nothing; evaluate and aggregate the runs trained earlier.
+    no_train: bool = False
     n_bootstrap: int = N_BOOTSTRAP
     #: ``--views N``: ``{"n": N, "groups": {data key: builds (or sequences) used}}``; None: every view.
     views: dict[str, Any] | None = None
@@ -236,7 +238,10 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
     if n_boot < 100:
         raise UsageError(f"--bootstrap {n_boot}: must be >= 100")
     resume = bool(getattr(args, "resume", False))
+    no_train = bool(getattr(args, "no_train", False))
     out = Path(args.out)
+    if no_train and not (resume and (out / "experiment.json").is_file()):
+        raise UsageError(f"--no-train: needs --resume and an experiment folder as --out ({out})")
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out}: exists and is not a folder")
     if not resume and out.exists() and any(out.iterdir()):
@@ -323,7 +328,7 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
                 real_max_depth=float(getattr(train_src, "default_max_depth", REAL_MAX_DEPTH)),
                 zero_shot=zero_shot, zero_shot_paths=zero_shot_paths, people_test=people_test,
                 people_test_path=None if people_test is None else Path(args.people_test),
-                people_limit=people_limit, people_v1=people_v1, people_v1_paths=people_v1_paths, resume=resume, reevaluate=bool(getattr(args, "reevaluate", False)),
+                people_limit=people_limit, people_v1=people_v1, people_v1_paths=people_v1_paths, resume=resume, reevaluate=bool(getattr(args, "reevaluate", False)), no_train=no_train,
                 n_bootstrap=int(n_boot), views=views, hold_out=hold_out)
     if resume and (out / "experiment.json").is_file():
         _check_resume(plan)

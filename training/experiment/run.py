@@ -302,7 +302,12 @@ def run_transfer(plan: Plan, log: Any = print) -> dict[str, Any]:
             t0 = time.time()
             trained = False
             pre_missing = pre_cfg is not None and _phase_done(base / "pretrain") is None
-            if _phase_done(base / "finetune") is not None and not pre_missing:
+            trained_earlier = _phase_done(base / "finetune") is not None and not pre_missing
+            if plan.no_train and not trained_earlier:
+                log(f"{tag}: not trained, skipped (--no-train)")
+                done_n += 1
+                continue
+            if trained_earlier:
                 log(f"{tag}: {'finished' if run_finished(base) else 'trained'} earlier, training skipped")
             else:
                 if pre_missing:
