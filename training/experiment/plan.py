@@ -212,6 +212,16 @@ def training_settings(plan: Plan) -> dict[str, Any]:
             "hold_out_preset": None if plan.hold_out is None else plan.hold_out["preset"]}
 
 
+def _seeds(args: argparse.Namespace) -> list[int]:
+    """``--seeds N --first-seed K``: the seeds ``K .. K+N-1``; :class:`UsageError` on bad values."""
+    if args.seeds < 1:
+        raise UsageError(f"--seeds {args.seeds}: must be >= 1 (>= 3 for a spread)")
+    first = getattr(args, "first_seed", 0)
+    if first < 0:
+        raise UsageError(f"--first-seed {first}: must be >= 0")
+    return list(range(first, first + args.seeds))
+
+
 def plan_from_args(args: argparse.Namespace) -> Plan:
     """Check the arguments and open every data source; :class:`UsageError` on bad input."""
     from ..data.overlap import check_no_overlap
@@ -220,11 +230,7 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
 
     if args.budget not in BUDGETS:
         raise UsageError(f"--budget {args.budget!r}: must be one of {', '.join(BUDGETS)}")
-    if args.seeds < 1:
-        raise UsageError(f"--seeds {args.seeds}: must be >= 1 (>= 3 for a spread)")
-    first_seed = getattr(args, "first_seed", 0)
-    if first_seed < 0:
-        raise UsageError(f"--first-seed {first_seed}: must be >= 0")
+    seeds = _seeds(args)
     arms = list(dict.fromkeys(args.arms))
     bad = [a for a in arms if a not in ARMS]
     if bad or not arms:
@@ -319,7 +325,7 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
         check_no_overlap(train_src, zero_shot[name], "fine-tuning")
     people_v1, people_v1_paths = open_people_v1(list(getattr(args, "people_v1", None) or []))
     argv = getattr(args, "argv", None) or sys.argv
-    plan = Plan(out=out, budget=args.budget, seeds=list(range(first_seed, first_seed + args.seeds)), arms=arms, skipped=skipped,
+    plan = Plan(out=out, budget=args.budget, seeds=seeds, arms=arms, skipped=skipped,
                 synthetic=Path(synthetic[0]) if synthetic else None, synthetic_indoor=None if args.synthetic_indoor is None else
                 Path(args.synthetic_indoor), real=Path(args.real), real_kind=kind, real_train=train_src,
                 real_test=test_src, synth_sources=synth, eigen_crop=bool(args.eigen_crop), device=args.device,
