@@ -334,7 +334,8 @@ def plan_from_args(args: argparse.Namespace) -> Plan:
                 real_max_depth=float(getattr(train_src, "default_max_depth", REAL_MAX_DEPTH)),
                 zero_shot=zero_shot, zero_shot_paths=zero_shot_paths, people_test=people_test,
                 people_test_path=None if people_test is None else Path(args.people_test),
-                people_limit=people_limit, people_v1=people_v1, people_v1_paths=people_v1_paths, resume=resume, reevaluate=bool(getattr(args, "reevaluate", False)), no_train=no_train,
+                people_limit=people_limit, people_v1=people_v1, people_v1_paths=people_v1_paths, resume=resume,
+                reevaluate=bool(getattr(args, "reevaluate", False)), no_train=no_train,
                 n_bootstrap=int(n_boot), views=views, hold_out=hold_out)
     if resume and (out / "experiment.json").is_file():
         _check_resume(plan)
