@@ -56,7 +56,12 @@ def test_two_concurrent_renders(tmp_path):
     while not (out / fmt.DATASET_FILE).exists():      # the first holds the lock once its header is written
         assert time.monotonic() < deadline and first.poll() is None
         time.sleep(0.05)
-    second = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    # stopped, the first still holds its flock, so the second meets it however slowly it starts
+    os.kill(first.pid, signal.SIGSTOP)
+    try:
+        second = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    finally:
+        os.kill(first.pid, signal.SIGCONT)
     first_err = first.communicate(timeout=300)[1]
     assert first.returncode == 0, first_err
     assert second.returncode == 2, second.stderr
