@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from training.cli import main
-from training.eval.people_boxes import Estimator, person_depth, spearman
+from training.eval.people_boxes import Estimator, height_depths, height_scales, people_truth, person_depth, \
+    spearman
 
 STREET = Path(__file__).resolve().parents[2].parent / "shared" / "real-samples" / "street_people"
 
@@ -26,6 +27,52 @@ def test_person_depth_band_and_sparse_holes():
     assert person_depth(sparse, box, Estimator(offset_m=0.0)) == pytest.approx(11.0)
     assert math.isnan(person_depth(np.full_like(depth, np.nan), box))
     assert spearman(np.array([1.0, 2, 3, 4]), np.array([10.0, 20, 30, 25])) == pytest.approx(0.8)
+
+
+def _standing_frame(pitch_deg: float, people_xyz, height_m: float = 1.7, image_h: int = 480):
+    """A frame whose people are ``height_m`` tall, seen by a camera 10 m up pitched down by ``pitch_deg``."""
+    from types import SimpleNamespace
+
+    K = np.array([[600.0, 0, 320], [0, 600.0, 240], [0, 0, 1]])
+    p = math.radians(pitch_deg)
+    # camera axes in the world (z up): x right, y down, z forward (looking along +y, pitched down)
+    fwd, right = np.array([0.0, math.cos(p), -math.sin(p)]), np.array([1.0, 0, 0])
+    R = np.stack([right, np.cross(fwd, right), fwd], axis=1)        # world_from_camera rotation
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, [0, 0, 10.0]
+    people = []
+    for i, (x, y) in enumerate(people_xyz):
+        ends = [R.T @ (np.array([x, y, z]) - T[:3, 3]) for z in (height_m, 0.0)]
+        v = [(K @ e)[:2] / e[2] for e in ends]
+        centre = R.T @ (np.array([x, y, height_m / 2]) - T[:3, 3])
+        u = (K @ centre)[0] / centre[2]
+        people.append(SimpleNamespace(id=str(i), bbox=np.array([u - 10, v[0][1], u + 10, v[1][1]]),
+                                      centre_cam=centre, ground_xy=None, extra={}))
+    return SimpleNamespace(world_from_camera=T, people=people, K=K, dist=None, camera="cam", height=image_h)
+
+
+@pytest.mark.parametrize("pitch", [0.0, 30.0, 55.0])
+def test_height_depth_recovers_standing_people_under_any_pitch(pitch):
+    frame = _standing_frame(pitch, [(0.0, 25.0), (-6.0, 40.0), (5.0, 14.0)])
+    truth = people_truth([frame])
+    assert np.allclose(height_depths(truth, 1.7), truth.z, rtol=0.01)   # the box centre is near the body centre
+    z_est = truth.z * 3.0    # a depth map at three times the scale: the heights alignment takes it back
+    assert np.allclose(z_est * height_scales(truth, z_est, 1.7), truth.z, rtol=0.01)
+    if pitch:   # ignoring the pitch (the image's up) misreads a pitched camera's people: the refinement matters
+        truth.up[:] = [0.0, -1.0, 0.0]
+        assert not np.allclose(height_depths(truth, 1.7), truth.z, rtol=0.03)
+
+
+def test_height_scale_skips_cut_and_occluded_boxes():
+    frame = _standing_frame(20.0, [(0.0, 25.0), (2.0, 30.0), (1.0, 8.0), (-2.0, 20.0), (3.0, 22.0)], image_h=480)
+    frame.people[2].bbox[3] = 480.0     # the near person's feet leave the image: a shorter box, a wrong depth
+    for p in frame.people[3:]:          # two people half hidden, their visible boxes half as tall
+        p.bbox[3] = (p.bbox[1] + p.bbox[3]) / 2
+        p.extra["visible_fraction"] = 0.5
+    truth = people_truth([frame])
+    assert list(truth.cut) == [False, False, True, False, False] and np.isnan(truth.visible[0])
+    s = height_scales(truth, truth.z.copy(), 1.7)
+    assert np.allclose(s, 1.0, atol=0.02)   # from the two whole people only
 
 
 @pytest.fixture(scope="module")
@@ -56,6 +103,8 @@ def test_oracle_prediction_places_people_within_a_decimetre(crowd_people, tmp_pa
         assert m[a]["ground_median"] <= 0.1 and m[a]["depth_abs_rel"] < 0.02, (a, m[a])
         assert m[a]["ground_median_ci"][0] <= m[a]["ground_median"] <= m[a]["ground_median_ci"][1]
     assert m["metric"] == res["methods"]["oracle"]["metric"]  # the oracle baseline is the same estimator
+    ph = res["methods"]["people-height"]
+    assert ph["heights"] == ph["metric"] and ph["metric"]["count"] == res["people"]   # its own scale is 1
     assert not any(f.startswith("prediction=oracle") for f in res["flags"])
 
 
@@ -100,8 +149,8 @@ def test_street_people_table_with_a_checkpoint(tiny_checkpoint, tmp_path, capsys
     out = capsys.readouterr().out
     assert res["people"] == 22 and res["primary"] == "error_3d_m" and len(res["cameras"]) == 3
     rows = [line.split() for line in out.splitlines()]
-    for method in ("run/latest", "constant", "oracle"):
-        for a in ("metric", "camera", "frame"):
+    for method in ("run/latest", "constant", "oracle", "people-height"):
+        for a in ("metric", "heights", "camera", "frame"):
             assert any(r[:2] == [method, a] and "[" in " ".join(r) for r in rows), (method, a)
     assert res["methods"]["oracle"]["camera"]["error_3d_median"] < 1.0  # the LiDAR through the estimator
     p = res["paired"]["by_align"]["camera"]

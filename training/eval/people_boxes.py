@@ -20,11 +20,21 @@ The estimator (documented in ``docs/training.md``, *People on a real camera*):
     The depth is ``centre_cam``'s z; the 3D error is ``|X_cam - centre_cam|``; the ground error
     is ``|xy - ground_xy|`` (``ground_xy`` defaults to the world x, y of ``centre_cam``).
 
+``height depth``
+    The depth at which a standing person of ``person_height_m`` (1.70 m by default, an adult
+    average) spans the box's height: ``f_y H / h`` for a level camera and a person on the optical
+    axis, refined for any other ray and for a pitched camera (world up from the frame's pose, else
+    the image's up) by projecting the vertical segment of height ``H`` through the box centre
+    (:func:`height_depths`).  It needs the box and ``K`` only: no depth map and no ground truth.
+
 Alignments (:data:`ALIGNMENTS`) scale the person depths before the errors: ``metric`` (none),
-``camera`` (one scale per camera, the median of ``z_true / z_est`` over all people of that
-camera: what one calibration against known distances gives) and ``frame`` (a per-frame median
-scale, computed by the caller: ``median(gt) / median(pred)`` over the frame's valid depth pixels
-when the frame has a depth file, else the median ratio over the frame's people).
+``heights`` (one scale per camera, the median of ``z_height / z_est`` over its people whose boxes
+are not cut by the image's top or bottom edge, and who are at least 90 % visible where the file
+gives ``visible_fraction``: a self-calibration from the people a camera sees, with no ground
+truth), ``camera`` (one scale per camera, the median of ``z_true / z_est`` over all
+people of that camera: what one calibration against known distances gives) and ``frame`` (a
+per-frame median scale, computed by the caller: ``median(gt) / median(pred)`` over the frame's
+valid depth pixels when the frame has a depth file, else the median ratio over the frame's people).
 """
 
 from __future__ import annotations
@@ -35,7 +45,12 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-ALIGNMENTS: tuple[str, ...] = ("metric", "camera", "frame")
+ALIGNMENTS: tuple[str, ...] = ("metric", "heights", "camera", "frame")
+#: The ``heights`` alignment's and the ``people-height`` baseline's standing height (metres).
+PERSON_HEIGHT_M = 1.70
+#: The ``heights`` alignment keeps people at least this visible (where ``visible_fraction`` is known):
+#: an occluded person's box is shorter than the person, and reads too far.
+HEIGHTS_MIN_VISIBLE = 0.9
 STATISTICS: tuple[str, ...] = ("band-median", "box-median", "band-p25")
 DISTANCE_BINS: tuple[tuple[str, float, float], ...] = (("0-10 m", 0.0, 10.0), ("10-25 m", 10.0, 25.0),
                                                        ("25-50 m", 25.0, 50.0), ("50+ m", 50.0, math.inf))
@@ -52,11 +67,14 @@ class Estimator:
         Width and height of the central band as a fraction of the box (0 < band <= 1).
     offset_m : float
         Metres added to the statistic: from the visible surface to the body centre.
+    person_height_m : float
+        The standing height of the height depth (``heights`` alignment, ``people-height`` baseline).
     """
 
     statistic: str = "band-median"
     band: float = 1.0 / 3.0
     offset_m: float = 0.1
+    person_height_m: float = PERSON_HEIGHT_M
 
     def __post_init__(self) -> None:
         if self.statistic not in STATISTICS:
@@ -65,6 +83,8 @@ class Estimator:
             raise ValueError(f"band {self.band}: must be in (0, 1]")
         if not (math.isfinite(self.offset_m) and abs(self.offset_m) < 2.0):
             raise ValueError(f"offset {self.offset_m}: must be a finite number of metres, |offset| < 2")
+        if not (math.isfinite(self.person_height_m) and 1.0 <= self.person_height_m <= 2.3):
+            raise ValueError(f"person height {self.person_height_m}: must be 1.0-2.3 metres")
 
 
 def central_span(lo: float, hi: float, frac: float, size: int) -> tuple[int, int]:
@@ -129,6 +149,10 @@ class PeopleTruth:
     centre : (N, 3) float64 true body centre, camera metres
     ground : (N, 2) float64 true ground x, y (NaN without a pose)
     pose : list of (4, 4) or None, per frame
+    K : (N, 3, 3) float64   the person's frame's intrinsics
+    up : (N, 3) float64     world up in camera axes (the pose's, else the image's up, ``-y``)
+    cut : (N,) bool         the box touches the image's top or bottom edge (its height is not the person's)
+    visible : (N,) float64  the ``visible_fraction`` extra, NaN where the file has none
     """
 
     frame: np.ndarray
@@ -139,6 +163,10 @@ class PeopleTruth:
     centre: np.ndarray
     ground: np.ndarray
     pose: list
+    K: np.ndarray
+    up: np.ndarray
+    cut: np.ndarray
+    visible: np.ndarray
 
     @property
     def z(self) -> np.ndarray:
@@ -156,12 +184,19 @@ class PeopleTruth:
 def people_truth(frames: Sequence[Any]) -> PeopleTruth:
     """:class:`PeopleTruth` of :class:`synthgen.dataset.people_v1.PeopleFrame` s."""
     fi, cams, ids, boxes, rays, centres, ground = [], [], [], [], [], [], []
-    poses = []
+    poses, Ks, ups, cuts, visible = [], [], [], [], []
     for i, fr in enumerate(frames):
         poses.append(fr.world_from_camera)
         if not fr.people:
             continue
         b = np.stack([p.bbox for p in fr.people])
+        up = np.array([0.0, -1.0, 0.0]) if fr.world_from_camera is None else \
+            np.asarray(fr.world_from_camera, dtype=np.float64)[:3, :3].T @ np.array([0.0, 0.0, 1.0])
+        Ks += [np.asarray(fr.K, dtype=np.float64)] * len(b)
+        ups += [up] * len(b)
+        cuts.append((b[:, 1] <= 0.5) | (b[:, 3] >= fr.height - 0.5))
+        visible += [float(p.extra.get("visible_fraction") if p.extra.get("visible_fraction") is not None
+                          else math.nan) for p in fr.people]
         c = np.stack([p.centre_cam for p in fr.people])
         boxes.append(b)
         centres.append(c)
@@ -179,7 +214,50 @@ def people_truth(frames: Sequence[Any]) -> PeopleTruth:
     cat = lambda a, w: np.concatenate(a) if a else np.zeros((0, w))  # noqa: E731
     return PeopleTruth(np.asarray(fi, dtype=np.int64), np.asarray(cams, dtype=object),
                        np.asarray(ids, dtype=object), cat(boxes, 4), cat(rays, 3), cat(centres, 3),
-                       np.asarray(ground, dtype=np.float64).reshape(-1, 2), poses)
+                       np.asarray(ground, dtype=np.float64).reshape(-1, 2), poses,
+                       np.asarray(Ks, dtype=np.float64).reshape(-1, 3, 3),
+                       np.asarray(ups, dtype=np.float64).reshape(-1, 3),
+                       np.concatenate(cuts) if cuts else np.zeros(0, dtype=bool),
+                       np.asarray(visible, dtype=np.float64))
+
+
+def height_depths(truth: PeopleTruth, person_height_m: float = PERSON_HEIGHT_M) -> np.ndarray:
+    """(N,) the height depth (camera z, metres) of every person: see the module docstring.
+
+    The vertical segment of height ``H`` centred on the box-centre ray at depth ``z`` projects to
+    ``h(z)`` pixels, nearly ``c / z``; so ``z <- z h(z) / h_box``, started at ``f_y H / h_box``,
+    settles in a few steps.  NaN where the segment would reach behind the camera.
+    """
+    H = float(person_height_m)
+    h_box = truth.bbox[:, 3] - truth.bbox[:, 1]
+    z = truth.K[:, 1, 1] * H / h_box
+    for _ in range(4):
+        half = truth.up * (H / 2.0)
+        X = truth.rays * z[:, None]
+        ends = [np.einsum("nij,nj->ni", truth.K, X + sign * half) for sign in (1.0, -1.0)]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ok = (ends[0][:, 2] > 0) & (ends[1][:, 2] > 0)
+            h = np.abs(ends[0][:, 1] / ends[0][:, 2] - ends[1][:, 1] / ends[1][:, 2])
+            z = np.where(ok & (h > 0), z * h / h_box, np.nan)
+    return z
+
+
+def height_scales(truth: PeopleTruth, z_est: np.ndarray, person_height_m: float = PERSON_HEIGHT_M) -> np.ndarray:
+    """(N,) the ``heights`` alignment: per camera the median of ``z_height / z_est`` over its whole people.
+
+    Whole: the box is not cut by the image edge, and ``visible >= HEIGHTS_MIN_VISIBLE`` where known.
+    Uses no ground truth.  A camera without a whole person falls back to all its people.
+    """
+    z_h = height_depths(truth, person_height_m)
+    scale = np.full(len(z_est), np.nan)
+    ok = np.isfinite(z_est) & (z_est > 0) & np.isfinite(z_h)
+    whole = ~truth.cut & ~(truth.visible < HEIGHTS_MIN_VISIBLE)     # NaN (unknown) counts as whole
+    for cam in np.unique(truth.camera):
+        sel = (truth.camera == cam) & ok
+        use = sel & whole if (sel & whole).any() else sel
+        r = z_h[use] / z_est[use]
+        scale[truth.camera == cam] = float(np.median(r)) if r.size else np.nan
+    return scale
 
 
 def camera_scales(truth: PeopleTruth, z_est: np.ndarray) -> np.ndarray:
@@ -205,10 +283,13 @@ def people_frame_scales(truth: PeopleTruth, z_est: np.ndarray) -> dict[int, floa
 
 
 def scales_for(truth: PeopleTruth, z_est: np.ndarray, align: str,
-               frame_scales: Mapping[int, float] | None = None) -> np.ndarray:
+               frame_scales: Mapping[int, float] | None = None,
+               person_height_m: float = PERSON_HEIGHT_M) -> np.ndarray:
     """(N,) scale of every person's depth under ``align`` (:data:`ALIGNMENTS`)."""
     if align == "metric":
         return np.ones(len(z_est))
+    if align == "heights":
+        return height_scales(truth, z_est, person_height_m)
     if align == "camera":
         return camera_scales(truth, z_est)
     if align == "frame":

@@ -31,6 +31,9 @@ def add_people_args(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--surface-offset", type=float, default=0.1, metavar="M",
                    help="metres from the visible surface to the body centre, added to the person depth "
                         "(default 0.1)")
+    g.add_argument("--person-height", type=float, default=1.70, metavar="M",
+                   help="standing height for the people-height baseline and the heights alignment "
+                        "(default 1.70 m)")
     g.add_argument("--bootstrap", type=int, default=1000,
                    help="bootstrap resamples of frames for the 95%% CIs (default 1000; 0: none)")
 
@@ -46,8 +49,8 @@ def _check(args: argparse.Namespace) -> None:
     for flag, bad in (("--align", args.align is not None), ("--median-scaling", args.median_scaling),
                       ("--eigen-crop", args.eigen_crop)):
         if bad:
-            raise UsageError(f"{flag}: not for people-v1 data (it always reports the metric, camera and frame "
-                             f"alignments)")
+            raise UsageError(f"{flag}: not for people-v1 data (it always reports the metric, heights, camera "
+                             f"and frame alignments)")
     if args.data_kind != "auto":
         raise UsageError(f"--data-kind {args.data_kind}: people-v1 data is detected from the file")
     if args.prediction == "model" and args.checkpoint is None:
@@ -59,6 +62,8 @@ def _check(args: argparse.Namespace) -> None:
         raise UsageError(f"--band {args.band}: must be in (0, 1]")
     if not abs(args.surface_offset) < 2.0:
         raise UsageError(f"--surface-offset {args.surface_offset}: must be a number of metres, |offset| < 2")
+    if not 1.0 <= args.person_height <= 2.3:
+        raise UsageError(f"--person-height {args.person_height}: must be 1.0-2.3 metres")
     if args.bootstrap < 0:
         raise UsageError(f"--bootstrap {args.bootstrap}: must be >= 0")
     if args.limit is not None and args.limit < 1:
@@ -100,7 +105,7 @@ def run_people_evaluation(args: argparse.Namespace) -> int:
     from .people_report import report
 
     people = load_people(args.data)  # refuses a truncated or malformed file before any model is loaded
-    estimator = Estimator(args.person_depth, args.band, args.surface_offset)
+    estimator = Estimator(args.person_depth, args.band, args.surface_offset, args.person_height)
     result = evaluate_people(people, _models(args, people, estimator), estimator=estimator, n_boot=args.bootstrap,
                              limit=args.limit, progress=not args.no_progress)
     result["data"], result["checkpoint"], result["compare"] = str(people.path), args.checkpoint, args.compare

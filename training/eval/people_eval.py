@@ -1,4 +1,4 @@
-"""``synthgen evaluate`` on a people-v1 file: depth models against the constant and oracle baselines.
+"""``synthgen evaluate`` on a people-v1 file: depth models against the constant, oracle and people-height baselines.
 
 Every method gives a depth map per frame and goes through the same estimator
 (:mod:`training.eval.people_boxes`):
@@ -15,8 +15,13 @@ Every method gives a depth map per frame and goes through the same estimator
 ``oracle``
     The frame's true depth file through the same estimator (sparse LiDAR: only its valid
     pixels), so it shows the estimator's own error; absent for frames without a depth file.
+``people-height``
+    No depth map: each person at the depth where a standing person of the estimator's
+    ``person_height_m`` spans the box's height (:func:`training.eval.people_boxes.height_depths`).
+    The geometry baseline a depth model must beat to be worth its pixels; it needs boxes that
+    hold the whole person.
 
-Each is reported under the three alignments (``metric``, ``camera``, ``frame``); a model whose
+Each is reported under the four alignments (``metric``, ``heights``, ``camera``, ``frame``); a model whose
 primary error (ground error when every frame has a pose, else 3D error) under an alignment is
 worse than the constant's is flagged.  With two checkpoints, a paired comparison on the same
 people is added.
@@ -31,8 +36,8 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .people_boxes import ALIGNMENTS, Estimator, PeopleTruth, person_depth, person_errors, people_truth, \
-    scales_for
+from .people_boxes import ALIGNMENTS, Estimator, PeopleTruth, height_depths, person_depth, person_errors, \
+    people_truth, scales_for
 from .people_stats import paired, summarize
 
 #: A depth provider: ``(rgb (H, W, 3) uint8 or None, frame, true depth or None) -> (H, W) metres``.
@@ -41,12 +46,17 @@ DepthFn = Callable[[Any, Any, Any], np.ndarray]
 
 @dataclass
 class Method:
-    """A named depth provider; ``needs_rgb`` false for the baselines (the image is not read)."""
+    """A named depth provider; ``needs_rgb`` false for the baselines (the image is not read).
+
+    ``people_depth``, when given, replaces the depth map: it returns every person's depth (N,)
+    from the boxes and cameras (:class:`PeopleTruth`) directly.
+    """
 
     name: str
-    depth: DepthFn
+    depth: DepthFn | None
     needs_rgb: bool = True
     needs_truth: bool = False
+    people_depth: Callable[[PeopleTruth], np.ndarray] | None = None
 
 
 def model_method(name: str, predictor: Any) -> Method:
@@ -65,6 +75,10 @@ def constant_method(value: float, name: str = "constant") -> Method:
 
 def oracle_method(name: str = "oracle") -> Method:
     return Method(name, lambda _rgb, _frame, gt: gt, False, True)
+
+
+def height_method(person_height_m: float, name: str = "people-height") -> Method:
+    return Method(name, None, False, people_depth=lambda truth: height_depths(truth, person_height_m))
 
 
 def constant_depth(people: Any, estimator: Estimator = Estimator(), limit: int | None = None) -> float:
@@ -129,7 +143,7 @@ def collect_depths(frames: Sequence[Any], methods: Sequence[Method], estimator: 
 def evaluate_people(people: Any, models: Sequence[Method], *, estimator: Estimator = Estimator(),
                     n_boot: int = 1000, seed: int = 0, limit: int | None = None,
                     progress: bool = False) -> dict[str, Any]:
-    """Evaluate ``models`` (and the constant and oracle baselines) on a loaded people-v1 file.
+    """Evaluate ``models`` (and the constant, oracle and people-height baselines) on a loaded people-v1 file.
 
     Parameters
     ----------
@@ -158,14 +172,18 @@ def evaluate_people(people: Any, models: Sequence[Method], *, estimator: Estimat
         raise UsageError(f"{people.path}: no people to evaluate in {len(frames)} frames")
     constant = constant_depth(people, estimator, limit)
     has_depth = any(f.depth is not None for f in frames)
-    methods = list(models) + [constant_method(constant - estimator.offset_m)] + ([oracle_method()] if has_depth else [])
+    methods = list(models) + [constant_method(constant - estimator.offset_m)] + \
+        ([oracle_method()] if has_depth else []) + [height_method(estimator.person_height_m)]
     names = [m.name for m in methods]
     if len(set(names)) != len(names):
         raise UsageError(f"method names must differ, got {names}")
-    z, fscale = collect_depths(frames, methods, estimator, progress)
+    z, fscale = collect_depths(frames, [m for m in methods if m.people_depth is None], estimator, progress)
+    for m in methods:
+        if m.people_depth is not None:
+            z[m.name], fscale[m.name] = np.asarray(m.people_depth(truth), dtype=np.float64), {}
     primary = "ground_error_m" if truth.has_ground else "error_3d_m"
     out: dict[str, Any] = {"settings": {"statistic": estimator.statistic, "band": estimator.band,
-                                        "offset_m": estimator.offset_m,
+                                        "offset_m": estimator.offset_m, "person_height_m": estimator.person_height_m,
                                         "bootstrap": n_boot, "seed": seed, "alignments": list(ALIGNMENTS)},
                            "people": int(len(truth.z)), "frames": len(frames),
                            "cameras": sorted(set(truth.camera.tolist())), "constant_depth_m": constant,
@@ -174,7 +192,8 @@ def evaluate_people(people: Any, models: Sequence[Method], *, estimator: Estimat
     for m in methods:
         errors[m.name] = {}
         for a in ALIGNMENTS:
-            e = person_errors(truth, z[m.name] * scales_for(truth, z[m.name], a, fscale[m.name]))
+            e = person_errors(truth, z[m.name] * scales_for(truth, z[m.name], a, fscale[m.name],
+                                                            estimator.person_height_m))
             errors[m.name][a] = e
             out["methods"][m.name] = out["methods"].get(m.name, {}) | {a: summarize(truth, e, n_boot, seed)}
     key = "ground_median" if primary == "ground_error_m" else "error_3d_median"

@@ -65,10 +65,11 @@ def report(result: Mapping[str, Any]) -> str:
     lines = [f"people-v1: {result['people']} people in {result['frames']} frames, {len(result['cameras'])} "
              f"camera(s); person depth = {result['settings']['statistic']} (band "
              f"{result['settings']['band']:.3g}, + {result['settings']['offset_m']:g} m to the centre); "
+             f"people-height = {result['settings'].get('person_height_m', 1.7):g} m; "
              f"constant = {result['constant_depth_m']:.2f} m; "
              f"95% CIs: {result['settings']['bootstrap']} bootstrap resamples of frames; primary error: {err}",
              main_table(result), "", f"{err} error median (count) by distance |centre_cam|:",
-             distance_table(result, "metric"), distance_table(result, "camera")]
+             distance_table(result, "metric"), distance_table(result, "heights"), distance_table(result, "camera")]
     for flag in result["flags"]:
         lines.append(f"FLAG: {flag}")
     pt = paired_table(result)

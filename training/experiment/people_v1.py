@@ -20,9 +20,9 @@ from typing import Any
 from .plan import ARMS, _fmt_s
 
 #: Bumped when what a people-v1 evaluation file holds changes: older files are recomputed.
-PV1_VERSION = 1
+PV1_VERSION = 2
 #: The alignments of :mod:`training.eval.people_boxes`, in table order.
-PV1_ALIGNS = ("metric", "camera", "frame")
+PV1_ALIGNS = ("metric", "heights", "camera", "frame")
 _CONSTANT_MODEL = "constant (paired)"
 
 
@@ -121,7 +121,7 @@ def aggregate_people_v1(plan: Any, runs: dict[str, dict[str, Any]]) -> dict[str,
                     if not entry["baselines"]:
                         entry.update(people=ev["people"], frames=ev["frames"], primary=ev["primary"],
                                      constant_depth_m=ev["constant_depth_m"])
-                        entry["baselines"] = {m: ev["methods"][m] for m in ("constant", "oracle")
+                        entry["baselines"] = {m: ev["methods"][m] for m in ("constant", "oracle", "people-height")
                                               if m in ev["methods"]}
                     mine = ev["methods"][f"({arm})"]
                     vs = (ev.get("paired") or {}).get("by_align", {})
@@ -164,10 +164,12 @@ def people_v1_markdown(results: dict[str, Any]) -> list[str]:
     lines = ["## People on people-v1 files (person boxes with metric centres)", "",
              "`training.eval.people_eval.evaluate_people` with its defaults (person depth = median of the box's "
              "central third, + 0.1 m to the body centre; position = the box-centre ray at that depth; K from the "
-             "file). Alignments: *metric*; *camera* = one scale per camera fitted over all its frames; *frame* = "
-             "per-frame median scale. *constant* = every person at the median true depth; *oracle* = the true "
-             "depth map through the same estimator. Cells: value [95 % bootstrap CI over frames], one row per "
-             "model and seed. *vs constant*: median(model error) - median(constant error) on the same people "
+             "file). Alignments: *metric*; *heights* = one scale per camera from its people's box heights (a "
+             "1.70 m standing height; no ground truth); *camera* = one scale per camera fitted over all its "
+             "frames; *frame* = per-frame median scale. *constant* = every person at the median true depth; "
+             "*oracle* = the true depth map through the same estimator; *people-height* = no depth map, each "
+             "person where a 1.70 m person spans the box's height. Cells: value [95 % bootstrap CI over "
+             "frames], one row per model and seed. *vs constant*: median(model error) - median(constant error) on the same people "
              "(the primary error), [95 % paired bootstrap CI over frames]; **better** / **worse** when it "
              "excludes 0.", ""]
     for name, d in pv.items():
