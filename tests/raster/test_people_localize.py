@@ -94,3 +94,33 @@ def test_localize_with_the_true_pose_and_bad_input(walk, capsys, tmp_path):
     capsys.readouterr()
     assert main(base[:-2] + ["--out", str(tmp_path / "b")]) == 2  # neither --hfov nor --K
     assert "--hfov" in capsys.readouterr().err and not (tmp_path / "b").exists()
+
+
+def test_localize_scale_from_peoples_heights(walk, capsys, tmp_path):
+    """A depth map at 2.5 times the scale, as a model on an unknown lens gives: --scale heights takes it back."""
+    from synthgen.dataset.people_v1 import read_depth_file
+    from training.cli import main
+
+    far = tmp_path / "far"
+    far.mkdir()
+    for f in sorted((walk / "data" / "sequences" / "0000" / "depth").glob("*.exr")):
+        np.save(far / f"{f.stem}.npy", read_depth_file(f, 1.0, (120, 160)) * 2.5)
+    seq = walk / "mot" / "synthgen-0000"
+    base = ["localize", str(seq / "img1"), "--boxes", str(seq / "gt" / "gt.txt"), "--depth", "oracle", str(far),
+            "--hfov", str(_hfov(walk)), "--truth", str(walk / "people" / "people.json"), "--no-progress"]
+    people = json.loads((walk / "people" / "people.json").read_text())
+    tall = float(np.median([p["height_m"] for f in people["frames"] for p in f["people"]]))
+    assert main(base + ["--out", str(tmp_path / "as_given")]) == 0
+    assert main(base + ["--scale", "heights", "--out", str(tmp_path / "heights")]) == 0
+    assert main(base + ["--scale", "heights", "--person-height", f"{tall:.3f}", "--out", str(tmp_path / "tall")]) == 0
+    scales = [float(line.split(" x")[1].split()[0]) for line in capsys.readouterr().out.splitlines()
+              if line.startswith("depth scale from people's heights:")]
+    given, fixed = (json.loads((tmp_path / d / "errors.json").read_text()) for d in ("as_given", "heights"))
+    assert given["camera_height_rel_error"] > 1.0 and given["position_median_m"] > 5.0, given
+    # the 1.70 m prior against these people's median height is the only error left
+    assert scales[0] == pytest.approx(0.4 * 1.70 / tall, rel=0.02) and scales[1] == pytest.approx(0.4, rel=0.02)
+    assert fixed["camera_height_rel_error"] <= 0.1 and fixed["position_median_m"] <= 1.0, fixed
+    scene = json.loads((tmp_path / "heights" / "scene.json").read_text())
+    assert scene["camera"]["ground"]["depth_scale"]["source"] == "heights"
+    assert main(base + ["--scale", "heights", "--person-height", "0.5", "--out", str(tmp_path / "bad")]) == 2
+    assert "--person-height 0.5" in capsys.readouterr().err and not (tmp_path / "bad").exists()

@@ -41,12 +41,13 @@ def _standing_frame(pitch_deg: float, people_xyz, height_m: float = 1.7, image_h
     T = np.eye(4)
     T[:3, :3], T[:3, 3] = R, [0, 0, 10.0]
     people = []
-    for i, (x, y) in enumerate(people_xyz):
-        ends = [R.T @ (np.array([x, y, z]) - T[:3, 3]) for z in (height_m, 0.0)]
-        v = [(K @ e)[:2] / e[2] for e in ends]
+    for i, (x, y) in enumerate(people_xyz):   # a 0.15 m deep block, 0.4 m wide, square to the world axes
+        corners = [R.T @ (np.array([x + dx, y + dy, z]) - T[:3, 3])
+                   for z in (height_m, 0.0) for dy in (-0.075, 0.075) for dx in (-0.2, 0.2)]
+        v = [(K @ c)[1] / c[2] for c in corners]
         centre = R.T @ (np.array([x, y, height_m / 2]) - T[:3, 3])
         u = (K @ centre)[0] / centre[2]
-        people.append(SimpleNamespace(id=str(i), bbox=np.array([u - 10, v[0][1], u + 10, v[1][1]]),
+        people.append(SimpleNamespace(id=str(i), bbox=np.array([u - 10, min(v), u + 10, max(v)]),
                                       centre_cam=centre, ground_xy=None, extra={}))
     return SimpleNamespace(world_from_camera=T, people=people, K=K, dist=None, camera="cam", height=image_h)
 
@@ -127,6 +128,10 @@ def test_truncated_or_malformed_file_exit_2_one_line(crowd_people, tmp_path, cap
     assert main(["evaluate", "--data", str(crowd_people)]) == 2  # --prediction model needs a checkpoint
     assert "--checkpoint is needed" in capsys.readouterr().err
     assert main(["evaluate", "--data", str(crowd_people), "--prediction", "oracle", "--align", "median"]) == 2
+    capsys.readouterr()
+    assert main(["evaluate", "--data", str(crowd_people), "--prediction", "oracle", "--person-height", "3"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.splitlines() == [err] and "--person-height 3.0: must be 1.0-2.3 metres" in err, err
 
 
 @pytest.fixture(scope="module")

@@ -24,8 +24,8 @@ The estimator (documented in ``docs/training.md``, *People on a real camera*):
     The depth at which a standing person of ``person_height_m`` (1.70 m by default, an adult
     average) spans the box's height: ``f_y H / h`` for a level camera and a person on the optical
     axis, refined for any other ray and for a pitched camera (world up from the frame's pose, else
-    the image's up) by projecting the vertical segment of height ``H`` through the box centre
-    (:func:`height_depths`).  It needs the box and ``K`` only: no depth map and no ground truth.
+    the image's up) by projecting an upright block ``H`` tall and 0.15 m deep through the box
+    centre (:func:`box_height_depths`).  It needs the box and ``K`` only: no depth map and no ground truth.
 
 Alignments (:data:`ALIGNMENTS`) scale the person depths before the errors: ``metric`` (none),
 ``heights`` (one scale per camera, the median of ``z_height / z_est`` over its people whose boxes
@@ -48,6 +48,8 @@ import numpy as np
 ALIGNMENTS: tuple[str, ...] = ("metric", "heights", "camera", "frame")
 #: The ``heights`` alignment's and the ``people-height`` baseline's standing height (metres).
 PERSON_HEIGHT_M = 1.70
+#: The front-to-back depth of the height depth's standing person (metres), hips to toes.
+PERSON_DEPTH_M = 0.15
 #: The ``heights`` alignment keeps people at least this visible (where ``visible_fraction`` is known):
 #: an occluded person's box is shorter than the person, and reads too far.
 HEIGHTS_MIN_VISIBLE = 0.9
@@ -222,22 +224,46 @@ def people_truth(frames: Sequence[Any]) -> PeopleTruth:
 
 
 def height_depths(truth: PeopleTruth, person_height_m: float = PERSON_HEIGHT_M) -> np.ndarray:
-    """(N,) the height depth (camera z, metres) of every person: see the module docstring.
+    """(N,) the height depth (camera z, metres) of every person: see the module docstring."""
+    return box_height_depths(truth.bbox, truth.rays, truth.K, truth.up, person_height_m)
 
-    The vertical segment of height ``H`` centred on the box-centre ray at depth ``z`` projects to
-    ``h(z)`` pixels, nearly ``c / z``; so ``z <- z h(z) / h_box``, started at ``f_y H / h_box``,
-    settles in a few steps.  NaN where the segment would reach behind the camera.
+
+def box_height_depths(bboxes: np.ndarray, rays: np.ndarray, K: np.ndarray, up: np.ndarray,
+                      person_height_m: float = PERSON_HEIGHT_M) -> np.ndarray:
+    """(N,) camera z (metres) at which a standing person of ``person_height_m`` spans each box's height.
+
+    Parameters
+    ----------
+    bboxes : (N, 4) float   ``[x0, y0, x1, y1]`` pixels
+    rays : (N, 3) float     box-centre rays, z = 1 (:func:`centre_rays`)
+    K : (3, 3) or (N, 3, 3) float
+    up : (3,) or (N, 3) float
+        World up in camera axes (``[0, -1, 0]`` for a level camera).
+
+    The person is an upright block ``H`` tall and :data:`PERSON_DEPTH_M` deep along the horizontal
+    view direction, centred on the box-centre ray at depth ``z``; its image spans ``h(z)`` rows,
+    nearly ``c / z``, so ``z <- z h(z) / h_box``, started at ``f_y H / h_box``, settles in a few
+    steps.  (Seen from above, the body's depth adds to its image height: the toes fall below the
+    heels.)  NaN where the block would reach behind the camera.
     """
     H = float(person_height_m)
-    h_box = truth.bbox[:, 3] - truth.bbox[:, 1]
-    z = truth.K[:, 1, 1] * H / h_box
+    b, rays = np.asarray(bboxes, dtype=np.float64).reshape(-1, 4), np.asarray(rays, dtype=np.float64)
+    K = np.broadcast_to(np.asarray(K, dtype=np.float64), (len(b), 3, 3))
+    up = np.broadcast_to(np.asarray(up, dtype=np.float64), (len(b), 3))
+    up = up / np.linalg.norm(up, axis=1, keepdims=True)
+    along = rays - np.sum(rays * up, axis=1, keepdims=True) * up     # the ray's horizontal direction
+    norm = np.linalg.norm(along, axis=1, keepdims=True)
+    along = np.divide(along, norm, out=np.zeros_like(along), where=norm > 0)
+    offsets = [up * (sh * H / 2.0) + along * (sd * PERSON_DEPTH_M / 2.0) for sh in (1, -1) for sd in (1, -1)]
+    h_box = b[:, 3] - b[:, 1]
+    z = K[:, 1, 1] * H / h_box
     for _ in range(4):
-        half = truth.up * (H / 2.0)
-        X = truth.rays * z[:, None]
-        ends = [np.einsum("nij,nj->ni", truth.K, X + sign * half) for sign in (1.0, -1.0)]
+        X = rays * z[:, None]
+        pts = np.stack([np.einsum("nij,nj->ni", K, X + o) for o in offsets])      # (4, N, 3)
         with np.errstate(divide="ignore", invalid="ignore"):
-            ok = (ends[0][:, 2] > 0) & (ends[1][:, 2] > 0)
-            h = np.abs(ends[0][:, 1] / ends[0][:, 2] - ends[1][:, 1] / ends[1][:, 2])
+            ok = np.all(pts[..., 2] > 0, axis=0)
+            v = pts[..., 1] / pts[..., 2]
+            h = v.max(axis=0) - v.min(axis=0)
             z = np.where(ok & (h > 0), z * h / h_box, np.nan)
     return z
 

@@ -32,6 +32,12 @@ def add_localize_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
     parser.add_argument("--min-conf", type=float, default=None, help="det.txt: keep boxes with conf >= this")
     parser.add_argument("--surface-offset", type=float, default=0.1, metavar="M",
                         help="metres from the visible surface to the body centre (default 0.1)")
+    parser.add_argument("--scale", choices=("none", "heights"), default="none",
+                        help="'heights': one factor for every depth, so that the whole people stand "
+                             "--person-height tall (the metric scale from the people seen; default: none, the "
+                             "depth as given)")
+    parser.add_argument("--person-height", type=float, default=1.70, metavar="M",
+                        help="standing height for --scale heights (default 1.70 m)")
     parser.add_argument("--truth", default=None, metavar="PEOPLE_JSON",
                         help="people-v1 truth (e.g. synthgen export people): print the position and camera errors")
     parser.add_argument("--out", required=True, help="output folder (new or empty)")
@@ -102,7 +108,7 @@ def run_localize(args: argparse.Namespace) -> int:
 
     from . import outputs
     from .inputs import FrameSource, OracleDepth, intrinsics_from, read_mot, read_pose
-    from .pipeline import ground_pose, headings, locate_all, place
+    from .pipeline import ground_pose, headings, height_scale, locate_all, place, rescale
 
     out = Path(args.out)
     _check_out(out)
@@ -112,6 +118,8 @@ def run_localize(args: argparse.Namespace) -> int:
         raise UsageError(f"--checkpoint {args.checkpoint}: no such file")
     if not abs(args.surface_offset) < 2.0:
         raise UsageError(f"--surface-offset {args.surface_offset}: must be a number of metres, |offset| < 2")
+    if not 1.0 <= args.person_height <= 2.3:
+        raise UsageError(f"--person-height {args.person_height}: must be 1.0-2.3 metres")
     boxes = read_mot(args.boxes, args.min_conf)
     frames = FrameSource(args.input)
     width, height = frames.size
@@ -131,6 +139,12 @@ def run_localize(args: argparse.Namespace) -> int:
         depth_of = _ModelDepth(frames, args.checkpoint, args.device, K)
     located = locate_all(boxes, depth_of, K, dist, Estimator(offset_m=args.surface_offset), not args.no_progress)
     T, fit = ground_pose(located, pose)
+    if args.scale == "heights":
+        scale, used = height_scale(located, K, dist, T, height, args.person_height)
+        located = rescale(located, scale)
+        T, fit = ground_pose(located, pose)
+        fit["depth_scale"] = {"source": "heights", "scale": scale, "boxes": used, "person_height_m": args.person_height}
+        print(f"depth scale from people's heights: x{scale:.3f} ({used} whole boxes, {args.person_height:g} m)")
     rows = place(located, T)
     heads = headings(rows, fps)
     out.mkdir(parents=True, exist_ok=True)

@@ -26,12 +26,14 @@ MOT_PEDESTRIAN = 1
 @dataclass(frozen=True)
 class Box:
     """One person box of one frame: 0-based ``frame`` index, track ``id`` (-1 = untracked),
-    ``bbox`` ``[x0, y0, x1, y1]`` in continuous pixel coordinates (pixel centres at integers)."""
+    ``bbox`` ``[x0, y0, x1, y1]`` in continuous pixel coordinates (pixel centres at integers),
+    ``visibility`` (gt.txt's 9th column, the visible fraction; NaN when not given)."""
 
     frame: int
     id: int
     bbox: tuple[float, float, float, float]
     conf: float
+    visibility: float = math.nan
 
 
 def read_mot(path: str | os.PathLike, min_conf: float | None = None) -> list[Box]:
@@ -71,7 +73,8 @@ def read_mot(path: str | os.PathLike, min_conf: float | None = None) -> list[Box
         if not is_gt and min_conf is not None and r[6] < min_conf:
             continue
         x0, y0 = r[2] - 1.5, r[3] - 1.5
-        out.append(Box(int(r[0]) - 1, int(r[1]) if r[1] > 0 else -1, (x0, y0, x0 + r[4], y0 + r[5]), r[6]))
+        vis = r[8] if is_gt and len(r) >= 9 and math.isfinite(r[8]) else math.nan
+        out.append(Box(int(r[0]) - 1, int(r[1]) if r[1] > 0 else -1, (x0, y0, x0 + r[4], y0 + r[5]), r[6], vis))
     if not out:
         raise DataError(f"{p}: no box passes the filters (gt: conf 1 and class 1; det: --min-conf)")
     return out

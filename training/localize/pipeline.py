@@ -10,6 +10,13 @@ offset) and the body centre is the box-centre ray scaled to it.  Two more points
   the legs);
 * the **head point**: the ray through the middle of the top edge at the person depth.
 
+With ``--scale heights`` every depth is multiplied by one factor, the median over the *whole*
+boxes (not cut by the image's top or bottom edge; visibility >= 0.9 where the boxes give it) of
+``z_height / z``, where ``z_height`` is the depth at which a standing person of ``--person-height``
+spans the box (:func:`training.eval.people_boxes.box_height_depths`, with world up from the pose or
+the fitted ground plane, whose normal a scale leaves unchanged): the camera's metric scale from the
+people it sees, with no ground truth.
+
 Without ``--pose`` the ground plane is fitted through the foot points of all boxes of the
 sequence (:func:`synthgen.core.ground.fit_ground_plane`: RANSAC, then a least-squares refit),
 which gives the camera height and tilt.  Positions are the body centres in that world (x, y on
@@ -20,12 +27,13 @@ the foot point's.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
-from training.eval.people_boxes import Estimator, central_span, person_depth, pixel_rays
+from training.eval.people_boxes import HEIGHTS_MIN_VISIBLE, PERSON_HEIGHT_M, Estimator, box_height_depths, \
+    central_span, centre_rays, person_depth, pixel_rays
 
 FOOT_STRIP = 0.15
 
@@ -40,6 +48,8 @@ class Located:
     centre: np.ndarray
     foot: np.ndarray
     head: np.ndarray
+    bbox: tuple[float, float, float, float] = (math.nan,) * 4
+    visibility: float = math.nan
 
 
 def foot_depth(depth: np.ndarray, bbox: Sequence[float]) -> float:
@@ -69,7 +79,8 @@ def locate_frame(depth: np.ndarray, boxes: Sequence[Any], K: np.ndarray, dist: n
             continue
         u = (x0 + x1) / 2.0
         rc, rf, rh = pixel_rays(np.array([[u, (y0 + y1) / 2.0], [u, y1], [u, y0]]), K, dist)
-        out.append(Located(b.frame, b.id, z, rc * z, rf * (zf if math.isfinite(zf) else np.nan), rh * z))
+        out.append(Located(b.frame, b.id, z, rc * z, rf * (zf if math.isfinite(zf) else np.nan), rh * z,
+                           tuple(b.bbox), float(getattr(b, "visibility", math.nan))))
     return out
 
 
@@ -105,6 +116,34 @@ def ground_pose(located: Sequence[Located], pose: np.ndarray | None = None, seed
     return T, {"source": "ransac", "camera_height_m": fit.camera_height, "pitch_deg": fit.pitch_deg,
                "roll_deg": fit.roll_deg, "foot_points": int(np.isfinite(feet).all(axis=1).sum()),
                "inliers": int(fit.inliers.sum()), "normal_cam": fit.normal.tolist()}
+
+
+def height_scale(located: Sequence[Located], K: np.ndarray, dist: np.ndarray | None, world_from_camera: np.ndarray,
+                 image_height: int, person_height_m: float = PERSON_HEIGHT_M) -> tuple[float, int]:
+    """``(scale, boxes used)``: the ``--scale heights`` factor of every depth (module docstring).
+
+    Raises :class:`synthgen.errors.DataError` when no box gives a height depth.
+    """
+    from synthgen.errors import DataError
+
+    whole = [p for p in located if p.bbox[1] > 0.5 and p.bbox[3] < image_height - 0.5
+             and not p.visibility < HEIGHTS_MIN_VISIBLE] or list(located)
+    if not whole:
+        raise DataError("--scale heights: no person box to take the scale from")
+    b = np.asarray([p.bbox for p in whole], dtype=np.float64)
+    up = np.asarray(world_from_camera, dtype=np.float64)[:3, :3].T @ np.array([0.0, 0.0, 1.0])
+    z_h = box_height_depths(b, centre_rays(b, K, dist), K, up, person_height_m)
+    r = z_h / np.asarray([p.depth_m for p in whole])
+    r = r[np.isfinite(r) & (r > 0)]
+    if not r.size:
+        raise DataError("--scale heights: no person box gives a height depth (boxes reach behind the camera?)")
+    return float(np.median(r)), int(r.size)
+
+
+def rescale(located: Iterable[Located], scale: float) -> list[Located]:
+    """Every depth and point times ``scale``."""
+    return [replace(p, depth_m=p.depth_m * scale, centre=p.centre * scale, foot=p.foot * scale,
+                    head=p.head * scale) for p in located]
 
 
 def place(located: Iterable[Located], world_from_camera: np.ndarray) -> list[dict[str, Any]]:
