@@ -122,5 +122,11 @@ def test_localize_scale_from_peoples_heights(walk, capsys, tmp_path):
     assert fixed["camera_height_rel_error"] <= 0.1 and fixed["position_median_m"] <= 1.0, fixed
     scene = json.loads((tmp_path / "heights" / "scene.json").read_text())
     assert scene["camera"]["ground"]["depth_scale"]["source"] == "heights"
-    assert main(base + ["--scale", "heights", "--person-height", "0.5", "--out", str(tmp_path / "bad")]) == 2
-    assert "--person-height 0.5" in capsys.readouterr().err and not (tmp_path / "bad").exists()
+    assert main(base + ["--scale", "heights", "--fuse-heights", "--out", str(tmp_path / "fused")]) == 0
+    assert "boxes at their height depth" in capsys.readouterr().out
+    fused = json.loads((tmp_path / "fused" / "errors.json").read_text())
+    assert fused["position_median_m"] <= 1.0 and fused["camera_height_rel_error"] <= 0.1, fused
+    for bad, flag in ((["--scale", "heights", "--person-height", "0.5"], "--person-height 0.5"),
+                      (["--fuse-heights"], "--fuse-heights: needs --scale heights")):
+        assert main(base + bad + ["--out", str(tmp_path / "bad")]) == 2
+        assert flag in capsys.readouterr().err and not (tmp_path / "bad").exists()

@@ -319,11 +319,13 @@ def test_transfer_people_v1_every_arm(exp_data, tmp_path, capsys):
     res = json.loads((out / "results.json").read_text())
     pv = res["people_v1"]["crowd_people"]
     assert set(pv["baselines"]) == {"constant", "oracle", "people-height"} and pv["people"] > 0
-    assert [(m["arm"], m["phase"]) for m in pv["models"]] == [("a", "finetune"), ("b", "pretrain"), ("b", "finetune")]
+    assert [(m["arm"], m["phase"]) for m in pv["models"]] == [
+        ("a", "finetune"), ("a", "finetune+heights"), ("b", "pretrain"), ("b", "pretrain+heights"),
+        ("b", "finetune"), ("b", "finetune+heights")]
     assert set(pv["models"][0]["by_align"]) == {"metric", "heights", "camera", "frame"}
     md = (out / "results.md").read_text()
     assert "### `crowd_people`" in md and "| *constant* |" in md and "| *oracle* |" in md
-    assert "| *people-height* |" in md
+    assert "| *people-height* |" in md and "| (b) pre-trained + heights, seed 0 |" in md
     assert "| (b) pre-trained, seed 0 |" in md and "Alignment **camera**" in md and "Alignment **heights**" in md
     # an outdated evaluation is recomputed on --resume, nothing retrained
     stale = json.loads((a0 / "evals" / "pv1_crowd_people.json").read_text())

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from training.cli import main
-from training.eval.people_boxes import Estimator, height_depths, height_scales, people_truth, person_depth, \
-    spearman
+from training.eval.people_boxes import Estimator, fuse_heights, height_depths, height_scales, people_truth, \
+    person_depth, spearman
 
 STREET = Path(__file__).resolve().parents[2].parent / "shared" / "real-samples" / "street_people"
 
@@ -74,6 +74,12 @@ def test_height_scale_skips_cut_and_occluded_boxes():
     assert list(truth.cut) == [False, False, True, False, False] and np.isnan(truth.visible[0])
     s = height_scales(truth, truth.z.copy(), 1.7)
     assert np.allclose(s, 1.0, atol=0.02)   # from the two whole people only
+
+
+def test_fuse_heights_keeps_the_geometry_unless_the_box_is_short():
+    z_map = np.array([10.0, 10.0, 10.0, 10.0, 10.0])
+    z_height = np.array([9.0, 10.9, 11.2, 30.0, np.nan])   # nearer, within 10 %, farther, an occluded box, none
+    assert fuse_heights(z_map, z_height).tolist() == [9.0, 10.9, 10.0, 10.0, 10.0]
 
 
 @pytest.fixture(scope="module")
@@ -158,5 +164,7 @@ def test_street_people_table_with_a_checkpoint(tiny_checkpoint, tmp_path, capsys
         for a in ("metric", "heights", "camera", "frame"):
             assert any(r[:2] == [method, a] and "[" in " ".join(r) for r in rows), (method, a)
     assert res["methods"]["oracle"]["camera"]["error_3d_median"] < 1.0  # the LiDAR through the estimator
+    assert {"run/latest+heights", "run/latest'+heights"} <= set(res["methods"])
+    assert res["methods"]["run/latest+heights"]["metric"]["count"] == 22
     p = res["paired"]["by_align"]["camera"]
     assert p["median_diff"] == 0.0 and not p["significant"]  # a checkpoint against itself

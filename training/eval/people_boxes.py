@@ -53,6 +53,9 @@ PERSON_DEPTH_M = 0.15
 #: The ``heights`` alignment keeps people at least this visible (where ``visible_fraction`` is known):
 #: an occluded person's box is shorter than the person, and reads too far.
 HEIGHTS_MIN_VISIBLE = 0.9
+#: :func:`fuse_heights` keeps a person's height depth unless it reads more than this much farther
+#: than the depth map (a box shorter than the person: occluded or cut), then takes the map's.
+FUSE_TOLERANCE = 0.1
 STATISTICS: tuple[str, ...] = ("band-median", "box-median", "band-p25")
 DISTANCE_BINS: tuple[tuple[str, float, float], ...] = (("0-10 m", 0.0, 10.0), ("10-25 m", 10.0, 25.0),
                                                        ("25-50 m", 25.0, 50.0), ("50+ m", 50.0, math.inf))
@@ -266,6 +269,20 @@ def box_height_depths(bboxes: np.ndarray, rays: np.ndarray, K: np.ndarray, up: n
             h = v.max(axis=0) - v.min(axis=0)
             z = np.where(ok & (h > 0), z * h / h_box, np.nan)
     return z
+
+
+def fuse_heights(z_map: np.ndarray, z_height: np.ndarray, tolerance: float = FUSE_TOLERANCE) -> np.ndarray:
+    """(N,) per person the height depth, or the map's depth where the height depth is the farther by > ``tolerance``.
+
+    ``z_map`` should already carry the camera's ``heights`` scale (:func:`height_scales`), so the
+    two agree on the whole people.  A box shorter than its person (occluded, cut by the image
+    edge, a detector clipping the feet) only ever reads too far, so the rule keeps the geometry
+    where the box is whole and the depth map's order where it is not; a missing height depth
+    falls back to the map.
+    """
+    z_map, z_height = np.asarray(z_map, dtype=np.float64), np.asarray(z_height, dtype=np.float64)
+    use_height = np.isfinite(z_height) & ~(z_height > (1.0 + tolerance) * z_map)
+    return np.where(use_height, z_height, z_map)
 
 
 def height_scales(truth: PeopleTruth, z_est: np.ndarray, person_height_m: float = PERSON_HEIGHT_M) -> np.ndarray:

@@ -20,6 +20,10 @@ Every method gives a depth map per frame and goes through the same estimator
     ``person_height_m`` spans the box's height (:func:`training.eval.people_boxes.height_depths`).
     The geometry baseline a depth model must beat to be worth its pixels; it needs boxes that
     hold the whole person.
+``MODEL+heights``
+    Per model, the two combined without ground truth: the model's depths under the ``heights``
+    scale, and per person the height depth unless it reads more than 10 % farther than that
+    (:func:`training.eval.people_boxes.fuse_heights`).
 
 Each is reported under the four alignments (``metric``, ``heights``, ``camera``, ``frame``); a model whose
 primary error (ground error when every frame has a pose, else 3D error) under an alignment is
@@ -36,8 +40,8 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .people_boxes import ALIGNMENTS, Estimator, PeopleTruth, height_depths, person_depth, person_errors, \
-    people_truth, scales_for
+from .people_boxes import ALIGNMENTS, Estimator, PeopleTruth, fuse_heights, height_depths, height_scales, \
+    person_depth, person_errors, people_truth, scales_for
 from .people_stats import paired, summarize
 
 #: A depth provider: ``(rgb (H, W, 3) uint8 or None, frame, true depth or None) -> (H, W) metres``.
@@ -172,12 +176,18 @@ def evaluate_people(people: Any, models: Sequence[Method], *, estimator: Estimat
         raise UsageError(f"{people.path}: no people to evaluate in {len(frames)} frames")
     constant = constant_depth(people, estimator, limit)
     has_depth = any(f.depth is not None for f in frames)
+    H = estimator.person_height_m
     methods = list(models) + [constant_method(constant - estimator.offset_m)] + \
-        ([oracle_method()] if has_depth else []) + [height_method(estimator.person_height_m)]
-    names = [m.name for m in methods]
-    if len(set(names)) != len(names):
-        raise UsageError(f"method names must differ, got {names}")
+        ([oracle_method()] if has_depth else []) + [height_method(H)]
+    _distinct(methods)
     z, fscale = collect_depths(frames, [m for m in methods if m.people_depth is None], estimator, progress)
+
+    def fused(name: str) -> Callable[[PeopleTruth], np.ndarray]:
+        return lambda t: fuse_heights(z[name] * height_scales(t, z[name], H), height_depths(t, H))
+
+    methods += [Method(f"{m.name}+heights", None, False, people_depth=fused(m.name))
+                for m in models if m.needs_rgb]
+    _distinct(methods)
     for m in methods:
         if m.people_depth is not None:
             z[m.name], fscale[m.name] = np.asarray(m.people_depth(truth), dtype=np.float64), {}
@@ -210,6 +220,14 @@ def evaluate_people(people: Any, models: Sequence[Method], *, estimator: Estimat
                                                 n_boot, seed) for a in ALIGNMENTS}}
     out["persons"] = _person_rows(truth, frames, errors)
     return out
+
+
+def _distinct(methods: Sequence[Method]) -> None:
+    from synthgen.errors import UsageError
+
+    names = [m.name for m in methods]
+    if len(set(names)) != len(names):
+        raise UsageError(f"method names must differ, got {names}")
 
 
 def _person_rows(truth: PeopleTruth, frames: Sequence[Any], errors: dict) -> list[dict[str, Any]]:

@@ -128,6 +128,10 @@ def aggregate_people_v1(plan: Any, runs: dict[str, dict[str, Any]]) -> dict[str,
                     entry["models"].append({"arm": arm, "phase": phase, "seed": int(seed),
                                             "by_align": {a: dict(mine[a], vs_constant=vs.get(a))
                                                          for a in PV1_ALIGNS if a in mine}})
+                    fused = ev["methods"].get(f"({arm})+heights")
+                    if fused is not None:   # the model with the people's heights: metric only, no pairing
+                        entry["models"].append({"arm": arm, "phase": f"{phase}+heights", "seed": int(seed),
+                                                "by_align": {"metric": dict(fused["metric"], vs_constant=None)}})
         if entry["baselines"]:
             out[name] = entry
     return out
@@ -168,10 +172,11 @@ def people_v1_markdown(results: dict[str, Any]) -> list[str]:
              "1.70 m standing height; no ground truth); *camera* = one scale per camera fitted over all its "
              "frames; *frame* = per-frame median scale. *constant* = every person at the median true depth; "
              "*oracle* = the true depth map through the same estimator; *people-height* = no depth map, each "
-             "person where a 1.70 m person spans the box's height. Cells: value [95 % bootstrap CI over "
-             "frames], one row per model and seed. *vs constant*: median(model error) - median(constant error) on the same people "
-             "(the primary error), [95 % paired bootstrap CI over frames]; **better** / **worse** when it "
-             "excludes 0.", ""]
+             "person where a 1.70 m person spans the box's height; *+ heights* (metric rows) = the model under "
+             "the heights scale, each person at its height depth unless that is over 10 % farther (a short "
+             "box). Cells: value [95 % bootstrap CI over frames], one row per model and seed. *vs constant*: "
+             "median(model error) - median(constant error) on the same people (the primary error), [95 % "
+             "paired bootstrap CI over frames]; **better** / **worse** when it excludes 0.", ""]
     for name, d in pv.items():
         ground = d["primary"] == "ground_error_m"
         head = ["model", "people", "depth abs_rel [CI]", "3D m median [CI]", "3D m p90"]
@@ -184,7 +189,8 @@ def people_v1_markdown(results: dict[str, Any]) -> list[str]:
             for base, by in d["baselines"].items():
                 lines.append(_row(f"*{base}*", by[align], ground, None))
             for m in d["models"]:
-                label = f"({m['arm']}) {'pre-trained' if m['phase'] == 'pretrain' else 'fine-tuned'}, seed {m['seed']}"
+                label = (f"({m['arm']}) {'pre-trained' if m['phase'].startswith('pretrain') else 'fine-tuned'}"
+                         f"{' + heights' if m['phase'].endswith('+heights') else ''}, seed {m['seed']}")
                 if align in m["by_align"]:
                     lines.append(_row(label, m["by_align"][align], ground, m["by_align"][align]["vs_constant"]))
             lines.append("")

@@ -36,6 +36,9 @@ def add_localize_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
                         help="'heights': one factor for every depth, so that the whole people stand "
                              "--person-height tall (the metric scale from the people seen; default: none, the "
                              "depth as given)")
+    parser.add_argument("--fuse-heights", action="store_true",
+                        help="with --scale heights: each person at the depth its box height gives, unless that is "
+                             "over 10%% farther than the depth map's (an occluded or cut box)")
     parser.add_argument("--person-height", type=float, default=1.70, metavar="M",
                         help="standing height for --scale heights (default 1.70 m)")
     parser.add_argument("--truth", default=None, metavar="PEOPLE_JSON",
@@ -108,7 +111,7 @@ def run_localize(args: argparse.Namespace) -> int:
 
     from . import outputs
     from .inputs import FrameSource, OracleDepth, intrinsics_from, read_mot, read_pose
-    from .pipeline import ground_pose, headings, height_scale, locate_all, place, rescale
+    from .pipeline import fuse_located, ground_pose, headings, height_scale, locate_all, place, rescale
 
     out = Path(args.out)
     _check_out(out)
@@ -118,6 +121,8 @@ def run_localize(args: argparse.Namespace) -> int:
         raise UsageError(f"--checkpoint {args.checkpoint}: no such file")
     if not abs(args.surface_offset) < 2.0:
         raise UsageError(f"--surface-offset {args.surface_offset}: must be a number of metres, |offset| < 2")
+    if args.fuse_heights and args.scale != "heights":
+        raise UsageError("--fuse-heights: needs --scale heights (the map and the heights must share a scale)")
     if not 1.0 <= args.person_height <= 2.3:
         raise UsageError(f"--person-height {args.person_height}: must be 1.0-2.3 metres")
     boxes = read_mot(args.boxes, args.min_conf)
@@ -145,6 +150,10 @@ def run_localize(args: argparse.Namespace) -> int:
         T, fit = ground_pose(located, pose)
         fit["depth_scale"] = {"source": "heights", "scale": scale, "boxes": used, "person_height_m": args.person_height}
         print(f"depth scale from people's heights: x{scale:.3f} ({used} whole boxes, {args.person_height:g} m)")
+        if args.fuse_heights:
+            located, moved = fuse_located(located, K, dist, T, args.person_height)
+            fit["depth_scale"]["fused_boxes"] = moved
+            print(f"--fuse-heights: {moved} of {len(located)} boxes at their height depth")
     rows = place(located, T)
     heads = headings(rows, fps)
     out.mkdir(parents=True, exist_ok=True)

@@ -15,7 +15,9 @@ boxes (not cut by the image's top or bottom edge; visibility >= 0.9 where the bo
 ``z_height / z``, where ``z_height`` is the depth at which a standing person of ``--person-height``
 spans the box (:func:`training.eval.people_boxes.box_height_depths`, with world up from the pose or
 the fitted ground plane, whose normal a scale leaves unchanged): the camera's metric scale from the
-people it sees, with no ground truth.
+people it sees, with no ground truth.  ``--fuse-heights`` then moves each box's centre and head to
+its height depth unless that reads over 10 % farther than the map's (a short box: occluded, cut);
+the foot points keep the map's depth.
 
 Without ``--pose`` the ground plane is fitted through the foot points of all boxes of the
 sequence (:func:`synthgen.core.ground.fit_ground_plane`: RANSAC, then a least-squares refit),
@@ -138,6 +140,24 @@ def height_scale(located: Sequence[Located], K: np.ndarray, dist: np.ndarray | N
     if not r.size:
         raise DataError("--scale heights: no person box gives a height depth (boxes reach behind the camera?)")
     return float(np.median(r)), int(r.size)
+
+
+def fuse_located(located: Sequence[Located], K: np.ndarray, dist: np.ndarray | None, world_from_camera: np.ndarray,
+                 person_height_m: float = PERSON_HEIGHT_M) -> tuple[list[Located], int]:
+    """``--fuse-heights``: each box's centre and head at its height depth unless that reads over 10 % farther
+    than the (already height-scaled) map's depth (:func:`training.eval.people_boxes.fuse_heights`); the foot
+    points, which the ground plane is fitted to, keep the map.  Returns the boxes and how many moved."""
+    from training.eval.people_boxes import fuse_heights
+
+    if not located:
+        return [], 0
+    b = np.asarray([p.bbox for p in located], dtype=np.float64)
+    up = np.asarray(world_from_camera, dtype=np.float64)[:3, :3].T @ np.array([0.0, 0.0, 1.0])
+    z = np.asarray([p.depth_m for p in located])
+    fused = fuse_heights(z, box_height_depths(b, centre_rays(b, K, dist), K, up, person_height_m))
+    out = [replace(p, depth_m=float(zf), centre=p.centre * (zf / p.depth_m), head=p.head * (zf / p.depth_m))
+           for p, zf in zip(located, fused)]
+    return out, int(np.sum(fused != z))
 
 
 def rescale(located: Iterable[Located], scale: float) -> list[Located]:
