@@ -199,7 +199,7 @@ def people_truth(frames: Sequence[Any]) -> PeopleTruth:
             np.asarray(fr.world_from_camera, dtype=np.float64)[:3, :3].T @ np.array([0.0, 0.0, 1.0])
         Ks += [np.asarray(fr.K, dtype=np.float64)] * len(b)
         ups += [up] * len(b)
-        cuts.append((b[:, 1] <= 0.5) | (b[:, 3] >= fr.height - 0.5))
+        cuts.append(box_cut(b, fr.height))
         visible += [float(p.extra.get("visible_fraction") if p.extra.get("visible_fraction") is not None
                           else math.nan) for p in fr.people]
         c = np.stack([p.centre_cam for p in fr.people])
@@ -224,6 +224,17 @@ def people_truth(frames: Sequence[Any]) -> PeopleTruth:
                        np.asarray(ups, dtype=np.float64).reshape(-1, 3),
                        np.concatenate(cuts) if cuts else np.zeros(0, dtype=bool),
                        np.asarray(visible, dtype=np.float64))
+
+
+def box_cut(bboxes: np.ndarray, image_height: int) -> np.ndarray:
+    """(N,) bool: the box touches the image's top or bottom edge, so its height is not the person's."""
+    b = np.asarray(bboxes, dtype=np.float64).reshape(-1, 4)
+    return (b[:, 1] <= 0.5) | (b[:, 3] >= image_height - 0.5)
+
+
+def whole_people(cut: np.ndarray, visible: np.ndarray) -> np.ndarray:
+    """(N,) bool: uncut boxes at least :data:`HEIGHTS_MIN_VISIBLE` visible (NaN, unknown, counts as visible)."""
+    return ~np.asarray(cut, dtype=bool) & ~(np.asarray(visible, dtype=np.float64) < HEIGHTS_MIN_VISIBLE)
 
 
 def height_depths(truth: PeopleTruth, person_height_m: float = PERSON_HEIGHT_M) -> np.ndarray:
@@ -294,7 +305,7 @@ def height_scales(truth: PeopleTruth, z_est: np.ndarray, person_height_m: float 
     z_h = height_depths(truth, person_height_m)
     scale = np.full(len(z_est), np.nan)
     ok = np.isfinite(z_est) & (z_est > 0) & np.isfinite(z_h)
-    whole = ~truth.cut & ~(truth.visible < HEIGHTS_MIN_VISIBLE)     # NaN (unknown) counts as whole
+    whole = whole_people(truth.cut, truth.visible)
     for cam in np.unique(truth.camera):
         sel = (truth.camera == cam) & ok
         use = sel & whole if (sel & whole).any() else sel

@@ -34,8 +34,8 @@ from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
-from training.eval.people_boxes import HEIGHTS_MIN_VISIBLE, PERSON_HEIGHT_M, Estimator, box_height_depths, \
-    central_span, centre_rays, person_depth, pixel_rays
+from training.eval.people_boxes import PERSON_HEIGHT_M, Estimator, box_cut, box_height_depths, central_span, \
+    centre_rays, person_depth, pixel_rays, whole_people
 
 FOOT_STRIP = 0.15
 
@@ -128,10 +128,11 @@ def height_scale(located: Sequence[Located], K: np.ndarray, dist: np.ndarray | N
     """
     from synthgen.errors import DataError
 
-    whole = [p for p in located if p.bbox[1] > 0.5 and p.bbox[3] < image_height - 0.5
-             and not p.visibility < HEIGHTS_MIN_VISIBLE] or list(located)
-    if not whole:
+    if not located:
         raise DataError("--scale heights: no person box to take the scale from")
+    b = np.asarray([p.bbox for p in located], dtype=np.float64)
+    keep = whole_people(box_cut(b, image_height), np.asarray([p.visibility for p in located]))
+    whole = [p for p, k in zip(located, keep) if k] or list(located)
     b = np.asarray([p.bbox for p in whole], dtype=np.float64)
     up = np.asarray(world_from_camera, dtype=np.float64)[:3, :3].T @ np.array([0.0, 0.0, 1.0])
     z_h = box_height_depths(b, centre_rays(b, K, dist), K, up, person_height_m)
