@@ -24,7 +24,8 @@ def add_localize_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
                           "frame (.exr / .npy metres, uint16 .png 1/256 m) -- for testing")
     parser.add_argument("--hfov", type=float, default=None, help="horizontal field of view, degrees")
     parser.add_argument("--K", default=None, help="intrinsics: fx,fy,cx,cy, 9 numbers, or a JSON file (3x3)")
-    parser.add_argument("--dist", default=None, help="lens distortion k1,k2,p1,p2,k3 (OpenCV)")
+    parser.add_argument("--dist", default=None,
+                        help="lens distortion k1,k2,p1,p2,k3 (OpenCV); --dist=-0.1,... when k1 is negative")
     parser.add_argument("--pose", default=None,
                         help="JSON world_from_camera 4x4 (world z up, ground z = 0); default: fit the ground plane")
     parser.add_argument("--fps", type=float, default=None,
