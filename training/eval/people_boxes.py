@@ -195,10 +195,8 @@ def people_truth(frames: Sequence[Any]) -> PeopleTruth:
         if not fr.people:
             continue
         b = np.stack([p.bbox for p in fr.people])
-        up = np.array([0.0, -1.0, 0.0]) if fr.world_from_camera is None else \
-            np.asarray(fr.world_from_camera, dtype=np.float64)[:3, :3].T @ np.array([0.0, 0.0, 1.0])
         Ks += [np.asarray(fr.K, dtype=np.float64)] * len(b)
-        ups += [up] * len(b)
+        ups += [world_up(fr.world_from_camera)] * len(b)
         cuts.append(box_cut(b, fr.height))
         visible += [float(p.extra.get("visible_fraction") if p.extra.get("visible_fraction") is not None
                           else math.nan) for p in fr.people]
@@ -224,6 +222,13 @@ def people_truth(frames: Sequence[Any]) -> PeopleTruth:
                        np.asarray(ups, dtype=np.float64).reshape(-1, 3),
                        np.concatenate(cuts) if cuts else np.zeros(0, dtype=bool),
                        np.asarray(visible, dtype=np.float64))
+
+
+def world_up(world_from_camera: np.ndarray | None) -> np.ndarray:
+    """(3,) world up (+z) in camera axes; the image's up (``-y``) without a pose."""
+    if world_from_camera is None:
+        return np.array([0.0, -1.0, 0.0])
+    return np.asarray(world_from_camera, dtype=np.float64)[:3, :3].T @ np.array([0.0, 0.0, 1.0])
 
 
 def box_cut(bboxes: np.ndarray, image_height: int) -> np.ndarray:

@@ -35,7 +35,7 @@ from typing import Any, Callable, Iterable, Sequence
 import numpy as np
 
 from training.eval.people_boxes import PERSON_HEIGHT_M, Estimator, box_cut, box_height_depths, central_span, \
-    centre_rays, person_depth, pixel_rays, whole_people
+    centre_rays, fuse_heights, person_depth, pixel_rays, whole_people, world_up
 
 FOOT_STRIP = 0.15
 
@@ -82,7 +82,7 @@ def locate_frame(depth: np.ndarray, boxes: Sequence[Any], K: np.ndarray, dist: n
         u = (x0 + x1) / 2.0
         rc, rf, rh = pixel_rays(np.array([[u, (y0 + y1) / 2.0], [u, y1], [u, y0]]), K, dist)
         out.append(Located(b.frame, b.id, z, rc * z, rf * (zf if math.isfinite(zf) else np.nan), rh * z,
-                           tuple(b.bbox), float(getattr(b, "visibility", math.nan))))
+                           tuple(b.bbox), float(b.visibility)))
     return out
 
 
@@ -120,6 +120,13 @@ def ground_pose(located: Sequence[Located], pose: np.ndarray | None = None, seed
                "inliers": int(fit.inliers.sum()), "normal_cam": fit.normal.tolist()}
 
 
+def _height_depths(located: Sequence[Located], K: np.ndarray, dist: np.ndarray | None,
+                   world_from_camera: np.ndarray, person_height_m: float) -> np.ndarray:
+    """(N,) the height depth of every box (:func:`training.eval.people_boxes.box_height_depths`)."""
+    b = np.asarray([p.bbox for p in located], dtype=np.float64).reshape(-1, 4)
+    return box_height_depths(b, centre_rays(b, K, dist), K, world_up(world_from_camera), person_height_m)
+
+
 def height_scale(located: Sequence[Located], K: np.ndarray, dist: np.ndarray | None, world_from_camera: np.ndarray,
                  image_height: int, person_height_m: float = PERSON_HEIGHT_M) -> tuple[float, int]:
     """``(scale, boxes used)``: the ``--scale heights`` factor of every depth (module docstring).
@@ -130,14 +137,12 @@ def height_scale(located: Sequence[Located], K: np.ndarray, dist: np.ndarray | N
 
     if not located:
         raise DataError("--scale heights: no person box to take the scale from")
-    b = np.asarray([p.bbox for p in located], dtype=np.float64)
-    keep = whole_people(box_cut(b, image_height), np.asarray([p.visibility for p in located]))
-    whole = [p for p, k in zip(located, keep) if k] or list(located)
-    b = np.asarray([p.bbox for p in whole], dtype=np.float64)
-    up = np.asarray(world_from_camera, dtype=np.float64)[:3, :3].T @ np.array([0.0, 0.0, 1.0])
-    z_h = box_height_depths(b, centre_rays(b, K, dist), K, up, person_height_m)
-    r = z_h / np.asarray([p.depth_m for p in whole])
-    r = r[np.isfinite(r) & (r > 0)]
+    ratio = _height_depths(located, K, dist, world_from_camera, person_height_m) / \
+        np.asarray([p.depth_m for p in located])
+    whole = whole_people(box_cut(np.asarray([p.bbox for p in located]), image_height),
+                         np.asarray([p.visibility for p in located]))
+    ok = np.isfinite(ratio) & (ratio > 0)
+    r = ratio[ok & whole] if (ok & whole).any() else ratio[ok]
     if not r.size:
         raise DataError("--scale heights: no person box gives a height depth (boxes reach behind the camera?)")
     return float(np.median(r)), int(r.size)
@@ -148,14 +153,10 @@ def fuse_located(located: Sequence[Located], K: np.ndarray, dist: np.ndarray | N
     """``--fuse-heights``: each box's centre and head at its height depth unless that reads over 10 % farther
     than the (already height-scaled) map's depth (:func:`training.eval.people_boxes.fuse_heights`); the foot
     points, which the ground plane is fitted to, keep the map.  Returns the boxes and how many moved."""
-    from training.eval.people_boxes import fuse_heights
-
     if not located:
         return [], 0
-    b = np.asarray([p.bbox for p in located], dtype=np.float64)
-    up = np.asarray(world_from_camera, dtype=np.float64)[:3, :3].T @ np.array([0.0, 0.0, 1.0])
     z = np.asarray([p.depth_m for p in located])
-    fused = fuse_heights(z, box_height_depths(b, centre_rays(b, K, dist), K, up, person_height_m))
+    fused = fuse_heights(z, _height_depths(located, K, dist, world_from_camera, person_height_m))
     out = [replace(p, depth_m=float(zf), centre=p.centre * (zf / p.depth_m), head=p.head * (zf / p.depth_m))
            for p, zf in zip(located, fused)]
     return out, int(np.sum(fused != z))
